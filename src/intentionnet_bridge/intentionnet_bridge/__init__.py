@@ -1,0 +1,1 @@
+"""Robot side: MuJoCo simulation of the Spot and the real Spot backend."""

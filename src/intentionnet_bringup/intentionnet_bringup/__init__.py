@@ -1,0 +1,1 @@
+"""Orchestrator, command-line tool and run recording for the IntentionNet stack."""

@@ -1,0 +1,1 @@
+"""Shared helpers: ROS parameter/status/geometry conversions and test isolation."""

@@ -1,0 +1,84 @@
+"""Test isolation for ROS: a private ROS_DOMAIN_ID per test process, node processes that always stop."""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import signal
+import subprocess
+import tempfile
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+# Domain IDs whose DDS ports fit below the Linux ephemeral range (REP-independent Fast DDS rule).
+_DOMAIN_IDS = range(1, 101)
+_held_locks: list = []
+
+
+def claim_ros_domain() -> int:
+    """Lock a domain ID no other test process on this machine holds, set it in the environment."""
+    lock_dir = Path(tempfile.gettempdir()) / 'intentionnet-ros-domains'
+    lock_dir.mkdir(exist_ok=True)
+    for domain in _DOMAIN_IDS:
+        handle = open(lock_dir / f'{domain}.lock', 'w')  # noqa: SIM115 - held for the process lifetime
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            handle.close()
+            continue
+        _held_locks.append(handle)
+        os.environ['ROS_DOMAIN_ID'] = str(domain)
+        os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+        return domain
+    raise RuntimeError('no free ROS_DOMAIN_ID between 1 and 100: too many test processes at once')
+
+
+def wait_for(condition: Callable[[], bool], timeout: float, what: str, poll: Callable[[], None] | None = None) -> None:
+    """Poll until condition holds, spinning `poll` between checks; fail naming what was awaited."""
+    deadline = time.monotonic() + timeout
+    while not condition():
+        if time.monotonic() > deadline:
+            raise TimeoutError(f'timed out after {timeout:.1f} s waiting for {what}')
+        if poll is not None:
+            poll()
+        else:
+            time.sleep(0.02)
+
+
+class NodeProcess:
+    """A node started as its own process, stopped with SIGINT, killed if it will not stop."""
+
+    def __init__(self, command: list[str], env: dict[str, str] | None = None, log: Path | None = None):
+        self.command = command
+        self._log_handle = open(log, 'w') if log else subprocess.DEVNULL  # noqa: SIM115 - closed in stop()
+        self.process = subprocess.Popen(
+            command, env={**os.environ, **(env or {})}, stdout=self._log_handle,
+            stderr=subprocess.STDOUT, start_new_session=True)
+
+    def stop(self, sig: int = signal.SIGINT, timeout: float = 10.0) -> int:
+        """Send sig, wait, escalate to SIGKILL; return the exit code."""
+        if self.process.poll() is None:
+            self.process.send_signal(sig)
+            try:
+                self.process.wait(timeout)
+            except subprocess.TimeoutExpired:
+                os.killpg(self.process.pid, signal.SIGKILL)
+                self.process.wait()
+        if self._log_handle is not subprocess.DEVNULL:
+            self._log_handle.close()
+        return self.process.returncode
+
+
+@contextmanager
+def node_processes(*commands: list[str], env: dict[str, str] | None = None) -> Iterator[list[NodeProcess]]:
+    """Start several node processes and always stop them, even when the test fails."""
+    started = []
+    try:
+        for command in commands:
+            started.append(NodeProcess(command, env))
+        yield started
+    finally:
+        for process in reversed(started):
+            process.stop()

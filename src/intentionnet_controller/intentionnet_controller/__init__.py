@@ -1,0 +1,1 @@
+"""DECISION and IntentionNet learned controllers: datasets, training, inference, node, replay."""

@@ -1,0 +1,1 @@
+"""Metrics, classical baselines (PID, DWA) and the paper experiments."""

@@ -1,0 +1,1 @@
+"""GPS/odometry localiser with mode switching and Exit re-anchoring."""

@@ -1,0 +1,1 @@
+"""Map-lite hierarchical planner: site bundles, A*, DLM/LPE intentions, planner node."""

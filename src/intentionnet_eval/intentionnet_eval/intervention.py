@@ -1,0 +1,65 @@
+"""When a human would step in: a collision or being stuck, then a reset onto the planned path (section 6)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from intentionnet_common.geometry import Pose2D
+
+
+@dataclass(frozen=True)
+class InterventionPolicy:
+    """The paper's rule: intervene on a collision, or after `stuck_time_s` without progress."""
+
+    stuck_time_s: float = 5.0
+    stuck_radius_m: float = 0.3
+    resume_ahead_m: float = 0.5
+
+
+class InterventionMonitor:
+    """Watches the true pose; says when to intervene and where to put the robot back."""
+
+    def __init__(self, planned_xy: np.ndarray, policy: InterventionPolicy | None = None):
+        self.path = np.asarray(planned_xy, dtype=float)
+        if self.path.ndim != 2 or len(self.path) < 2:
+            raise ValueError('the planned path needs at least two points to intervene onto')
+        self.policy = policy or InterventionPolicy()
+        segment = np.diff(self.path, axis=0)
+        self._cumulative = np.concatenate([[0.0], np.cumsum(np.linalg.norm(segment, axis=1))])
+        self.count = 0
+        self._anchor: tuple[float, np.ndarray] | None = None
+        self._progress = 0.0
+
+    def update(self, time_s: float, pose: Pose2D, collided: bool) -> Pose2D | None:
+        """Return the reset pose when an intervention is due, else None."""
+        here = np.array([pose.x, pose.y])
+        if self._anchor is None or np.linalg.norm(here - self._anchor[1]) > self.policy.stuck_radius_m:
+            self._anchor = (time_s, here)
+        stuck = time_s - self._anchor[0] >= self.policy.stuck_time_s
+        if not (collided or stuck):
+            return None
+        self.count += 1
+        self._anchor = None
+        return self.reset_pose(here)
+
+    def reset_pose(self, here: np.ndarray) -> Pose2D:
+        """The nearest point of the planned path (a little ahead), facing along it."""
+        s = self.nearest_arclength(here) + self.policy.resume_ahead_m
+        s = min(max(s, self._progress), self._cumulative[-1])
+        self._progress = s
+        index = int(np.clip(np.searchsorted(self._cumulative, s) - 1, 0, len(self.path) - 2))
+        start, end = self.path[index], self.path[index + 1]
+        length = max(self._cumulative[index + 1] - self._cumulative[index], 1e-9)
+        point = start + (end - start) * (s - self._cumulative[index]) / length
+        heading = float(np.arctan2(*(end - start)[::-1]))
+        return Pose2D(float(point[0]), float(point[1]), heading)
+
+    def nearest_arclength(self, here: np.ndarray) -> float:
+        """Arc length of the path point closest to `here`."""
+        start, segment = self.path[:-1], np.diff(self.path, axis=0)
+        lengths_sq = np.maximum((segment ** 2).sum(axis=1), 1e-12)
+        t = np.clip(((here - start) * segment).sum(axis=1) / lengths_sq, 0.0, 1.0)
+        closest = start + segment * t[:, None]
+        best = int(np.argmin(np.linalg.norm(closest - here, axis=1)))
+        return float(self._cumulative[best] + t[best] * np.sqrt(lengths_sq[best]))

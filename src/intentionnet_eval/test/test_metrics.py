@@ -1,0 +1,54 @@
+import numpy as np
+import pytest
+from intentionnet_common.geometry import Pose2D
+from intentionnet_eval.intervention import InterventionMonitor, InterventionPolicy
+from intentionnet_eval.metrics import aggregate, mean_jerk, path_length, summarise_run
+
+
+def test_path_length_of_a_right_angle():
+    assert path_length(np.array([[0, 0], [3, 0], [3, 4]])) == pytest.approx(7.0)
+
+
+def test_constant_and_linear_commands_have_no_jerk_but_a_step_does():
+    t = np.linspace(0, 10, 101)
+    assert mean_jerk(t, np.full_like(t, 0.5), 0.1 * t) == pytest.approx(0.0, abs=1e-9)
+    step = np.where(t > 5, 1.0, 0.0)
+    assert mean_jerk(t, step, np.zeros_like(t)) > 1.0
+
+
+def test_quadratic_velocity_has_its_second_derivative_as_jerk():
+    t = np.linspace(0, 4, 401)
+    assert mean_jerk(t, 0.25 * t ** 2, np.zeros_like(t)) == pytest.approx(0.5, rel=1e-3)
+
+
+def test_summary_and_aggregate():
+    t = np.arange(0, 11.0)
+    xy = np.stack([t * 10, np.zeros_like(t)], axis=1)
+    run = summarise_run(True, 2, t, xy, np.ones_like(t), np.zeros_like(t), estimated_xy=xy + [0, 3])
+    assert run.path_length_m == pytest.approx(100.0)
+    assert run.interventions_per_100m == pytest.approx(2.0)
+    assert run.final_drift_m == pytest.approx(3.0)
+    failed = summarise_run(False, 0, t, xy, np.ones_like(t), np.zeros_like(t))
+    table = aggregate([run, failed])
+    assert table['success_rate'] == 0.5
+    assert table['mean_interventions'] == 1.0
+    assert table['interventions_per_100m'] == pytest.approx(1.0)
+
+
+def test_intervention_on_collision_resets_onto_the_path_facing_along_it():
+    monitor = InterventionMonitor(np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0]]))
+    assert monitor.update(0.0, Pose2D(4.0, 0.5, 0.0), collided=False) is None
+    reset = monitor.update(0.1, Pose2D(4.0, 1.0, 2.0), collided=True)
+    assert monitor.count == 1
+    assert (reset.x, reset.y, reset.yaw) == pytest.approx((4.5, 0.0, 0.0))
+    reset = monitor.update(0.2, Pose2D(10.4, 5.0, 0.0), collided=True)
+    assert (reset.x, reset.y, reset.yaw) == pytest.approx((10.0, 5.5, np.pi / 2))
+
+
+def test_intervention_when_stuck_for_the_policy_time():
+    monitor = InterventionMonitor(np.array([[0.0, 0.0], [10.0, 0.0]]), InterventionPolicy(stuck_time_s=5.0))
+    for k in range(50):
+        assert monitor.update(k * 0.1, Pose2D(2.0 + 0.001 * k, 0.0, 0.0), collided=False) is None
+    assert monitor.update(5.0, Pose2D(2.05, 0.0, 0.0), collided=False) is not None
+    moving = InterventionMonitor(np.array([[0.0, 0.0], [10.0, 0.0]]))
+    assert all(moving.update(k * 0.1, Pose2D(0.1 * k, 0.0, 0.0), False) is None for k in range(80))

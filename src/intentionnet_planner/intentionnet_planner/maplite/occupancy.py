@@ -98,7 +98,7 @@ def inflate_free_space(free: np.ndarray, resolution: float, robot_radius: float)
         return free.copy()
     padded = np.pad(free, 1, constant_values=False)  # the grid's border counts as a wall
     clearance = (distance_transform_edt(padded)[1:-1, 1:-1] - 0.5) * resolution
-    return free & (clearance > robot_radius)
+    return free & (clearance > robot_radius + 1e-9)
 
 
 def read_map_yaml(path: str | Path) -> dict[str, Any]:

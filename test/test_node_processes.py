@@ -6,8 +6,9 @@ from pathlib import Path
 
 import pytest
 import rclpy
-from intentionnet_common.testing import node_processes, wait_for
 from std_msgs.msg import Int32
+
+from intentionnet_common.testing import node_processes, wait_for
 
 NODES = Path(__file__).parent / 'nodes'
 

@@ -18,7 +18,10 @@ setup(
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
     entry_points={
-        'console_scripts': ['intentionnet = intentionnet_bringup.cli:main'],
+        'console_scripts': [
+            'intentionnet = intentionnet_bringup.cli:main',
+            'bag_recorder = intentionnet_bringup.recorder_node:main',
+        ],
         'intentionnet.commands': ['test = intentionnet_bringup.test_command:register'],
     },
 )

@@ -2,9 +2,10 @@
 
 import sys
 
-from intentionnet_common.lifecycle import run_node
 from rclpy.node import Node
 from std_msgs.msg import Int32
+
+from intentionnet_common.lifecycle import run_node
 
 
 class CounterTalker(Node):

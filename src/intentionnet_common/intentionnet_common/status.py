@@ -6,16 +6,14 @@ from collections.abc import Mapping
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
-OK = DiagnosticStatus.OK
-WARN = DiagnosticStatus.WARN
-ERROR = DiagnosticStatus.ERROR
-STALE = DiagnosticStatus.STALE
+# As ints: the message class exposes its level constants as one-byte `bytes`.
+OK, WARN, ERROR, STALE = 0, 1, 2, 3
 
 
-def make_status(node, level: int, message: str, values: Mapping[str, object]) -> DiagnosticArray:
+def make_status(node, level: int | bytes, message: str, values: Mapping[str, object]) -> DiagnosticArray:
     """One DiagnosticArray with a single status named after the node."""
     status = DiagnosticStatus()
-    status.level = bytes([level])
+    status.level = bytes([level if isinstance(level, int) else level[0]])
     status.name = node.get_fully_qualified_name()
     status.message = message
     status.hardware_id = node.get_name()

@@ -1,4 +1,5 @@
 import pytest
+
 from intentionnet_common.config import ConfigError, load_yaml, merge_config
 
 DEFAULTS = {'rate_hz': 10.0, 'topics': {'cmd': 'cmd_vel'}, 'enabled': True}

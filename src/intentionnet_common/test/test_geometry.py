@@ -1,6 +1,7 @@
 import math
 
 import pytest
+
 from intentionnet_common.geometry import Pose2D, quaternion_from_yaw, wrap_angle, yaw_from_quaternion
 
 

@@ -1,5 +1,6 @@
 import numpy as np
 import pytest
+
 from intentionnet_common.geometry import Pose2D
 from intentionnet_eval.intervention import InterventionMonitor, InterventionPolicy
 from intentionnet_eval.metrics import aggregate, mean_jerk, path_length, summarise_run

@@ -1,0 +1,42 @@
+"""MCAP bag writing with rosbags, fed raw CDR bytes, so a run can be replayed and evaluated later."""
+
+from __future__ import annotations
+
+import importlib
+from pathlib import Path
+
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_typestore
+
+
+def message_class(type_name: str):
+    """The rclpy message class of 'pkg/msg/Type'."""
+    package, _, name = type_name.split('/')
+    return getattr(importlib.import_module(f'{package}.msg'), name)
+
+
+class RawBagWriter:
+    """Adds a connection per topic on first use and writes serialized messages as they come."""
+
+    def __init__(self, path: Path):
+        path = Path(path)
+        if path.exists():
+            raise FileExistsError(f'{path}: a bag already exists there; choose a new output folder')
+        self.path = path
+        self.typestore = get_typestore(Stores.ROS2_JAZZY)
+        self.writer = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
+        self.writer.open()
+        self.connections: dict[str, object] = {}
+        self.counts: dict[str, int] = {}
+
+    def write(self, topic: str, type_name: str, stamp_ns: int, data: bytes) -> None:
+        """Write one message; the first message of a topic declares its connection."""
+        if topic not in self.connections:
+            self.connections[topic] = self.writer.add_connection(topic, type_name, typestore=self.typestore)
+            self.counts[topic] = 0
+        self.writer.write(self.connections[topic], stamp_ns, data)
+        self.counts[topic] += 1
+
+    def close(self) -> None:
+        """Finish the file (index and metadata); a bag is only readable after this."""
+        self.writer.close()

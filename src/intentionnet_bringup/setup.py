@@ -21,7 +21,11 @@ setup(
         'console_scripts': [
             'intentionnet = intentionnet_bringup.cli:main',
             'bag_recorder = intentionnet_bringup.recorder_node:main',
+            'cmd_vel_mux = intentionnet_bringup.cmd_vel_mux_node:main',
         ],
-        'intentionnet.commands': ['test = intentionnet_bringup.test_command:register'],
+        'intentionnet.commands': [
+            'test = intentionnet_bringup.test_command:register',
+            'teleop = intentionnet_bringup.teleop_command:register',
+        ],
     },
 )

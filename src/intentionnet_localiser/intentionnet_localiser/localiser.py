@@ -1,0 +1,289 @@
+"""GPS / odometry localisation on the map-lite layers (paper section 5.3), free of ROS.
+
+The pose in the current layer is `odom_to_layer ⊕ odometry`: odometry increments composed in
+SE(2) onto the last anchor. Re-anchoring (initial pose, an Exit crossed) resets that transform.
+Outdoors in layer `utm`, good GPS fixes correct its translation with a gain that weighs the
+drift accumulated since the last correction against the fix's own uncertainty (so the pose
+never jumps further than the evidence supports), and straight stretches of GPS track correct
+its rotation (the heading offset between odometry yaw and UTM).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+
+from intentionnet_common.geometry import Pose2D, wrap_angle
+from intentionnet_localiser.gps import GOOD, DeniedZone, FixGate, GpsFix, UtmProjector
+from intentionnet_localiser.heading import HeadingOffsetEstimator
+
+UTM_LAYER = 'utm'
+GPS_MODE = 'gps'
+ODOMETRY_MODE = 'odometry'
+
+
+@dataclass(frozen=True)
+class LocaliserConfig:
+    """Tuning of the localiser; the node fills it from its ROS parameters."""
+
+    utm_epsg: int = 32616
+    max_horizontal_std_m: float = 3.0
+    max_speed_mps: float = 2.5
+    jump_sigma: float = 3.0
+    gps_enter_count: int = 5
+    gps_exit_count: int = 3
+    gps_timeout_s: float = 3.0
+    odom_drift_fraction: float = 0.05
+    heading_baseline_m: float = 5.0
+    heading_min_straightness: float = 0.95
+    heading_gain: float = 0.5
+    max_correction_m: float = 3.0
+    odometry_reset_slack_m: float = 0.5
+    denied_zones: tuple[DeniedZone, ...] = ()
+
+
+@dataclass(frozen=True)
+class ExitCrossing:
+    """The planner's `plan/exit_crossed` event: the Exit passed and where it lies in the new layer."""
+
+    exit_id: str
+    layer: str
+    x: float
+    y: float
+    yaw: float | None
+
+
+def parse_exit_crossed(text: str) -> ExitCrossing:
+    """Read `{"exit": id, "layer": new_layer, "x": .., "y": .., "yaw": ..}` (yaw may be absent or null)."""
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ValueError(f'plan/exit_crossed: not JSON ({exc}): {text[:80]!r}') from exc
+    if not isinstance(data, dict):
+        raise ValueError(f'plan/exit_crossed: expected a JSON object, got {text[:80]!r}')
+    missing = [key for key in ('exit', 'layer', 'x', 'y') if key not in data]
+    if missing:
+        raise ValueError(f'plan/exit_crossed: missing {", ".join(missing)} in {text[:80]!r}')
+    if not isinstance(data['layer'], str) or not data['layer']:
+        raise ValueError(f'plan/exit_crossed: "layer" must be a non-empty string, got {data["layer"]!r}')
+    try:
+        x, y = float(data['x']), float(data['y'])
+        yaw = None if data.get('yaw') is None else float(data['yaw'])
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f'plan/exit_crossed: x, y, yaw must be numbers in {text[:80]!r}') from exc
+    if not all(math.isfinite(v) for v in (x, y, yaw if yaw is not None else 0.0)):
+        raise ValueError(f'plan/exit_crossed: x, y, yaw must be finite in {text[:80]!r}')
+    return ExitCrossing(str(data['exit']), data['layer'], x, y, yaw)
+
+
+@dataclass
+class Counters:
+    """Messages dropped or rejected, for the status."""
+
+    odom_nan: int = 0
+    odom_out_of_order: int = 0
+    odom_resets: int = 0
+    gps_nan: int = 0
+    gps_out_of_order: int = 0
+    gps_accepted: int = 0
+    gps_rejected: int = 0
+    anchors: int = 0
+
+
+@dataclass
+class _PendingAnchor:
+    layer: str
+    pose: Pose2D
+    std_m: float
+
+
+@dataclass
+class Localiser:
+    """The localiser's state machine: feed it odometry, fixes and anchors; read `pose`, `layer`, `mode`."""
+
+    config: LocaliserConfig = field(default_factory=LocaliserConfig)
+
+    def __post_init__(self) -> None:
+        cfg = self.config
+        self.projector = UtmProjector(cfg.utm_epsg)
+        self.gate = FixGate(cfg.max_horizontal_std_m, cfg.max_speed_mps, cfg.jump_sigma)
+        self.heading = HeadingOffsetEstimator(cfg.heading_baseline_m, cfg.heading_min_straightness)
+        self.counters = Counters()
+        self.layer: str | None = None
+        self.mode = ODOMETRY_MODE
+        self.position_std_m = math.inf
+        self.distance_since_anchor_m = 0.0
+        self.last_fix_quality = 'none'
+        self.last_fix_std_m = math.inf
+        self.anchor_exit: str | None = None
+        self._odom_to_layer: Pose2D | None = None
+        self._odom: Pose2D | None = None
+        self._odom_stamp = -math.inf
+        self._fix_stamp = -math.inf
+        self._last_good_fix_stamp = -math.inf
+        self._good_streak = 0
+        self._bad_streak = 0
+        self._pending: _PendingAnchor | None = None
+
+    # -- what the node publishes ------------------------------------------------------------
+    @property
+    def pose(self) -> Pose2D | None:
+        """The pose in `layer`, or None before the first anchor and odometry."""
+        if self._odom_to_layer is None or self._odom is None:
+            return None
+        return self._odom_to_layer.compose(self._odom)
+
+    @property
+    def heading_offset(self) -> float | None:
+        """Rotation from the odometry frame to the current layer's frame."""
+        return None if self._odom_to_layer is None else self._odom_to_layer.yaw
+
+    # -- inputs -----------------------------------------------------------------------------
+    def anchor(self, layer: str, pose: Pose2D, std_m: float, exit_id: str | None = None) -> None:
+        """Place the robot at `pose` in `layer` (initial pose or an Exit); takes effect with the next odometry."""
+        if not layer:
+            raise ValueError('anchor: the layer must be a non-empty string')
+        self._pending = _PendingAnchor(layer, pose, std_m)
+        self.anchor_exit = exit_id
+        if self._odom is not None:
+            self._apply_pending()
+
+    def cross_exit(self, crossing: ExitCrossing) -> None:
+        """Re-anchor at the Exit in the new layer; without a yaw keep the current heading."""
+        current = self.pose
+        yaw = crossing.yaw if crossing.yaw is not None else (current.yaw if current else 0.0)
+        std = self.position_std_m if math.isfinite(self.position_std_m) else 1.0
+        self.anchor(crossing.layer, Pose2D(crossing.x, crossing.y, yaw), std, crossing.exit_id)
+
+    def update_odometry(self, stamp: float, odom: Pose2D) -> bool:
+        """One odometry pose (in its own `odom` frame); returns False when it was dropped."""
+        if not all(math.isfinite(v) for v in (stamp, odom.x, odom.y, odom.yaw)):
+            self.counters.odom_nan += 1
+            return False
+        if stamp <= self._odom_stamp:
+            self.counters.odom_out_of_order += 1
+            return False
+        previous, previous_stamp = self._odom, self._odom_stamp
+        self._odom, self._odom_stamp = odom, stamp
+        if previous is None:
+            self._apply_pending()
+            return True
+        step = math.hypot(odom.x - previous.x, odom.y - previous.y)
+        if self._odom_to_layer is not None and step > self._max_step(stamp - previous_stamp):
+            self._absorb_odometry_reset(previous)
+            return True
+        self.distance_since_anchor_m += step
+        self.position_std_m += self.config.odom_drift_fraction * step
+        self._check_gps_timeout(stamp)
+        return True
+
+    def update_gps(self, fix: GpsFix) -> str | None:
+        """One fix; returns its quality, or None when it was dropped (NaN, out of order)."""
+        if not fix.is_finite():
+            self.counters.gps_nan += 1
+            return None
+        if fix.stamp <= self._fix_stamp:
+            self.counters.gps_out_of_order += 1
+            return None
+        self._fix_stamp = fix.stamp
+        easting, northing = self.projector.to_utm(fix.latitude, fix.longitude)
+        quality = self.gate.grade(fix, easting, northing)
+        self.last_fix_quality, self.last_fix_std_m = quality, fix.horizontal_std_m
+        denied = self.layer != UTM_LAYER or self._in_denied_zone(easting, northing)
+        usable = quality == GOOD and not denied
+        self._count_streaks(usable, denied)
+        if not usable:
+            self.counters.gps_rejected += 1
+            self.heading.reset()
+            return quality
+        self._last_good_fix_stamp = fix.stamp
+        if self.mode == GPS_MODE and self._odom is not None:
+            self.counters.gps_accepted += 1
+            self._correct_position(easting, northing, fix.horizontal_std_m)
+            self._correct_heading(easting, northing)
+        return quality
+
+    # -- internals --------------------------------------------------------------------------
+    def _check_gps_timeout(self, now: float) -> None:
+        """Leave GPS mode when no usable fix came for `gps_timeout_s` (an outage sends no bad fixes)."""
+        if self.mode == GPS_MODE and now - self._last_good_fix_stamp > self.config.gps_timeout_s:
+            self._set_mode(ODOMETRY_MODE)
+
+    def _max_step(self, dt: float) -> float:
+        """The furthest one odometry step can plausibly move; more is an odometry reset."""
+        return self.config.max_speed_mps * dt + self.config.odometry_reset_slack_m
+
+    def _absorb_odometry_reset(self, previous: Pose2D) -> None:
+        """The odometry source restarted (VIO reset): keep the pose where it was."""
+        self.counters.odom_resets += 1
+        pose = self._odom_to_layer.compose(previous)
+        self._odom_to_layer = pose.compose(self._odom.inverse())
+        self.heading.reset()
+
+    def _apply_pending(self) -> None:
+        pending, self._pending = self._pending, None
+        if pending is None:
+            return
+        self._odom_to_layer = pending.pose.compose(self._odom.inverse())
+        self.layer = pending.layer
+        self.position_std_m = pending.std_m
+        self.distance_since_anchor_m = 0.0
+        self.counters.anchors += 1
+        self.gate.reset()
+        self.heading.reset()
+        self._good_streak = self._bad_streak = 0
+        self._set_mode(ODOMETRY_MODE)
+
+    def _count_streaks(self, usable: bool, denied: bool) -> None:
+        """Hysteresis: N usable fixes in a row to enter GPS mode, M unusable ones (or one denied) to leave it."""
+        if usable:
+            self._good_streak, self._bad_streak = self._good_streak + 1, 0
+            if self.mode == ODOMETRY_MODE and self._good_streak >= self.config.gps_enter_count:
+                self._set_mode(GPS_MODE)
+        else:
+            self._good_streak, self._bad_streak = 0, self._bad_streak + 1
+            if self.mode == GPS_MODE and (self._bad_streak >= self.config.gps_exit_count or denied):
+                self._set_mode(ODOMETRY_MODE)
+
+    def _set_mode(self, mode: str) -> None:
+        if mode != self.mode:
+            self.mode = mode
+            self.heading.reset()
+
+    def _in_denied_zone(self, easting: float, northing: float) -> bool:
+        """Beside a building, judged by the fix and by the pose (a multipath fix may lie outside)."""
+        pose = self.pose
+        points = [(easting, northing)] + ([(pose.x, pose.y)] if pose is not None and self.layer == UTM_LAYER else [])
+        return any(zone.contains(*point) for zone in self.config.denied_zones for point in points)
+
+    def _correct_position(self, easting: float, northing: float, fix_std: float) -> None:
+        """Blend towards the fix: a scalar Kalman gain (drift since the last fix vs the fix's sigma), each step capped.
+
+        The part of the correction held back by the cap stays in the position sigma, so the gain
+        stays high until the pose has caught up with consistent fixes.
+        """
+        pose = self.pose
+        predicted_var = self.position_std_m ** 2
+        if math.isinf(predicted_var):  # never placed: the first usable fix is all the evidence there is
+            gain, cap = 1.0, math.inf
+        else:
+            gain, cap = predicted_var / (predicted_var + fix_std ** 2), self.config.max_correction_m
+        dx, dy = gain * (easting - pose.x), gain * (northing - pose.y)
+        wanted = math.hypot(dx, dy)
+        scale = min(1.0, cap / wanted) if wanted > 0.0 else 1.0
+        t = self._odom_to_layer
+        self._odom_to_layer = Pose2D(t.x + scale * dx, t.y + scale * dy, t.yaw)
+        updated_var = fix_std ** 2 if math.isinf(predicted_var) else (1.0 - gain) * predicted_var
+        self.position_std_m = math.sqrt(updated_var) + (1.0 - scale) * wanted
+
+    def _correct_heading(self, easting: float, northing: float) -> None:
+        """Rotate the odometry-to-UTM transform towards a measured offset, keeping the position."""
+        sample = self.heading.add(self._odom, easting, northing)
+        if sample is None:
+            return
+        t = self._odom_to_layer
+        yaw = wrap_angle(t.yaw + self.config.heading_gain * wrap_angle(sample - t.yaw))
+        pose = self.pose
+        rotated = Pose2D(0.0, 0.0, yaw).compose(Pose2D(self._odom.x, self._odom.y, 0.0))
+        self._odom_to_layer = Pose2D(pose.x - rotated.x, pose.y - rotated.y, yaw)

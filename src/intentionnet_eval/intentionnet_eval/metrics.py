@@ -52,18 +52,15 @@ def mean_jerk(times: np.ndarray, linear: np.ndarray, angular: np.ndarray) -> flo
 
 def summarise_run(success: bool, interventions: int, times: np.ndarray, true_xy: np.ndarray,
                   linear_cmd: np.ndarray, angular_cmd: np.ndarray,
-                  estimated_xy: np.ndarray | None = None) -> RunMetrics:
-    """Metrics of one run; drift is the distance between the final estimate and the truth."""
+                  final_drift_m: float | None = None) -> RunMetrics:
+    """Metrics of one run; drift is the final distance between the localiser's estimate and the truth."""
     length = path_length(true_xy)
-    drift = None
-    if estimated_xy is not None and len(estimated_xy) and len(true_xy):
-        drift = float(np.linalg.norm(np.asarray(estimated_xy[-1]) - np.asarray(true_xy[-1])))
     duration = float(times[-1] - times[0]) if len(times) > 1 else 0.0
     return RunMetrics(
         success=bool(success), interventions=int(interventions), execution_time_s=duration,
         path_length_m=length, mean_jerk=mean_jerk(times, linear_cmd, angular_cmd),
         interventions_per_100m=100.0 * interventions / length if length > 0 else 0.0,
-        final_drift_m=drift)
+        final_drift_m=None if final_drift_m is None else float(final_drift_m))
 
 
 def aggregate(runs: list[RunMetrics]) -> dict[str, float]:

@@ -25,7 +25,7 @@ def test_quadratic_velocity_has_its_second_derivative_as_jerk():
 def test_summary_and_aggregate():
     t = np.arange(0, 11.0)
     xy = np.stack([t * 10, np.zeros_like(t)], axis=1)
-    run = summarise_run(True, 2, t, xy, np.ones_like(t), np.zeros_like(t), estimated_xy=xy + [0, 3])
+    run = summarise_run(True, 2, t, xy, np.ones_like(t), np.zeros_like(t), final_drift_m=3.0)
     assert run.path_length_m == pytest.approx(100.0)
     assert run.interventions_per_100m == pytest.approx(2.0)
     assert run.final_drift_m == pytest.approx(3.0)

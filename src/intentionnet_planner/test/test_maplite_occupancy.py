@@ -5,8 +5,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from intentionnet_planner.maplite import MapFileError, load_map_yaml, write_map_yaml
 from PIL import Image
+
+from intentionnet_planner.maplite import MapFileError, load_map_yaml, write_map_yaml
 
 DATA = Path(__file__).resolve().parents[3].parent / 'shared' / 'data'
 

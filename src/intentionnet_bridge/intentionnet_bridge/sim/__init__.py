@@ -1,0 +1,9 @@
+"""MuJoCo simulation of the Spot without ROS: worlds from floor plans and sites, the robot and its sensors."""
+
+from intentionnet_bridge.sim.scenario import Obstacle, load_scenario
+from intentionnet_bridge.sim.sensors import GpsFix, GpsReference
+from intentionnet_bridge.sim.spot_sim import SIM_DEFAULTS, Scan, SpotSim, StepInfo
+from intentionnet_bridge.sim.world import WORLD_DEFAULTS, Layer, SimWorld, WorldError
+
+__all__ = ['SIM_DEFAULTS', 'WORLD_DEFAULTS', 'GpsFix', 'GpsReference', 'Layer', 'Obstacle', 'Scan', 'SimWorld',
+           'SpotSim', 'StepInfo', 'WorldError', 'load_scenario']

@@ -1,0 +1,114 @@
+"""Geometry for the MuJoCo world: wall faces extruded from an occupancy grid, prisms from footprints."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+
+
+@dataclass(frozen=True)
+class MeshData:
+    """Vertices (N x 3), triangles (M x 3) and texture coordinates (N x 2) of one mesh."""
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    texcoords: np.ndarray
+
+    @property
+    def empty(self) -> bool:
+        """True when there is nothing to draw."""
+        return len(self.faces) == 0
+
+
+def _runs(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Row index, first column and one-past-last column of every run of True along each row."""
+    padded = np.pad(mask.astype(np.int8), ((0, 0), (1, 1)))
+    steps = np.diff(padded, axis=1)
+    starts = np.argwhere(steps == 1)
+    ends = np.argwhere(steps == -1)
+    return starts[:, 0], starts[:, 1], ends[:, 1]
+
+
+def wall_segments(blocked: np.ndarray, resolution: float, origin: tuple[float, float]) -> np.ndarray:
+    """Wall faces between blocked and free cells as directed segments (K x 4: x0, y0, x1, y1).
+
+    Row 0 of `blocked` is at the bottom (map_server origin at its corner); outside the grid counts
+    as blocked. Each segment runs so that the free side lies on its left (normal = d x z).
+    """
+    padded = np.pad(blocked, 1, constant_values=True)
+    free = ~padded
+    ox, oy = origin
+    segments = []
+    # Horizontal edges: between padded rows r and r+1 (y = oy + r * res), columns c (x from oy + (c-1) * res).
+    below_blocked_above_free = padded[:-1, 1:-1] & free[1:, 1:-1]
+    below_free_above_blocked = free[:-1, 1:-1] & padded[1:, 1:-1]
+    for mask, forward in ((below_blocked_above_free, False), (below_free_above_blocked, True)):
+        rows, c0, c1 = _runs(mask)
+        y = oy + rows * resolution
+        xa, xb = ox + c0 * resolution, ox + c1 * resolution
+        segments.append(np.stack([xa, y, xb, y], 1) if forward else np.stack([xb, y, xa, y], 1))
+    # Vertical edges: between padded cols c and c+1 (x = ox + c * res), transposed so runs go along y.
+    left_blocked_right_free = (padded[1:-1, :-1] & free[1:-1, 1:]).T
+    left_free_right_blocked = (free[1:-1, :-1] & padded[1:-1, 1:]).T
+    for mask, upward in ((left_blocked_right_free, True), (left_free_right_blocked, False)):
+        cols, r0, r1 = _runs(mask)
+        x = ox + cols * resolution
+        ya, yb = oy + r0 * resolution, oy + r1 * resolution
+        segments.append(np.stack([x, ya, x, yb], 1) if upward else np.stack([x, yb, x, ya], 1))
+    return np.concatenate(segments).astype(np.float64) if segments else np.zeros((0, 4))
+
+
+def extrude_segments(segments: np.ndarray, height: float, z0: float, texture_metres: float) -> MeshData:
+    """Vertical quads over directed segments (free side on the left), UVs in texture repeats."""
+    count = len(segments)
+    p0, p1 = segments[:, :2], segments[:, 2:]
+    length = np.linalg.norm(p1 - p0, axis=1)
+    bottom, top = np.full(count, z0), np.full(count, z0 + height)
+    vertices = np.stack([
+        np.column_stack([p0, bottom]), np.column_stack([p1, bottom]),
+        np.column_stack([p1, top]), np.column_stack([p0, top])], axis=1).reshape(-1, 3)
+    # Along-wall coordinate continues from the segment's start so joints do not all line up.
+    u0 = (p0[:, 0] + p0[:, 1]) / texture_metres
+    u1 = u0 + length / texture_metres
+    v1 = np.full(count, height / texture_metres)
+    zeros = np.zeros(count)
+    texcoords = np.stack([
+        np.column_stack([u0, zeros]), np.column_stack([u1, zeros]),
+        np.column_stack([u1, v1]), np.column_stack([u0, v1])], axis=1).reshape(-1, 2)
+    base = (np.arange(count) * 4)[:, None]
+    faces = np.concatenate([base + [0, 1, 2], base + [0, 2, 3]], axis=1).reshape(-1, 3)
+    return MeshData(vertices, faces.astype(np.int32), texcoords)
+
+
+def prism(polygon: shapely.Polygon, height: float, z0: float, texture_metres: float) -> MeshData:
+    """A closed prism over a footprint polygon: side walls plus a triangulated roof."""
+    polygon = shapely.orient_polygons(polygon)  # exterior counter-clockwise: outside lies to the right
+    rings = [np.asarray(polygon.exterior.coords)] + [np.asarray(ring.coords) for ring in polygon.interiors]
+    # Walls face outwards: the outside must lie on each segment's left, so walk the rings backwards.
+    segments = np.concatenate([np.column_stack([ring[1:], ring[:-1]]) for ring in rings])
+    sides = extrude_segments(segments, height, z0, texture_metres)
+    triangles = shapely.constrained_delaunay_triangles(polygon)
+    roof = [np.asarray(tri.exterior.coords)[:3] for tri in shapely.get_parts(triangles)]
+    if not roof:
+        return sides
+    roof_xy = np.concatenate(roof)
+    roof_vertices = np.column_stack([roof_xy, np.full(len(roof_xy), z0 + height)])
+    roof_faces = np.arange(len(roof_xy)).reshape(-1, 3)
+    # Delaunay triangles can come either way round: make each counter-clockwise (normal up).
+    a, b, c = roof_xy[roof_faces[:, 0]], roof_xy[roof_faces[:, 1]], roof_xy[roof_faces[:, 2]]
+    clockwise = ((b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0]) < 0
+    roof_faces[clockwise] = roof_faces[clockwise][:, [0, 2, 1]]
+    return merge([sides, MeshData(roof_vertices, roof_faces.astype(np.int32), roof_xy / texture_metres)])
+
+
+def merge(meshes: list[MeshData]) -> MeshData:
+    """One mesh from several (one MuJoCo geom draws faster than many)."""
+    meshes = [mesh for mesh in meshes if not mesh.empty]
+    if not meshes:
+        return MeshData(np.zeros((0, 3)), np.zeros((0, 3), np.int32), np.zeros((0, 2)))
+    offsets = np.cumsum([0] + [len(mesh.vertices) for mesh in meshes[:-1]])
+    return MeshData(np.concatenate([mesh.vertices for mesh in meshes]),
+                    np.concatenate([mesh.faces + offset for mesh, offset in zip(meshes, offsets, strict=True)]),
+                    np.concatenate([mesh.texcoords for mesh in meshes]))

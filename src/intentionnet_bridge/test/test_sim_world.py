@@ -1,0 +1,117 @@
+"""The world built from a floor plan: walls where the grid is blocked, cameras that see the motion, collisions."""
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from intentionnet_bridge.sim import SimWorld, SpotSim, WorldError
+from intentionnet_bridge.sim.world import ROBOT_GROUP
+from intentionnet_common.geometry import Pose2D
+
+
+@pytest.fixture(scope='module')
+def world(floor_plan):
+    return SimWorld.from_grid(floor_plan, seed=4)
+
+
+@pytest.fixture
+def sim(world, floor_plan):
+    robot = SpotSim(world)
+    robot.reset(floor_plan.map_id, Pose2D(3.0, 6.0, 0.0))
+    yield robot
+    robot.close()
+
+
+def _ray_distance(world: SimWorld, start: np.ndarray, direction: np.ndarray) -> float:
+    """Distance along a horizontal ray to the first visible world geom (robot excluded)."""
+    mujoco.mj_kinematics(world.model, world.data)
+    groups = np.ones(6, np.uint8)
+    groups[ROBOT_GROUP] = 0
+    geom = np.zeros(1, np.int32)
+    return mujoco.mj_ray(world.model, world.data, start, direction, groups, 1, -1, geom)
+
+
+def test_walls_stand_where_the_grid_is_blocked(world, floor_plan):
+    """Rays from sampled free cells towards +x meet a wall face exactly where the grid turns blocked."""
+    rng = np.random.default_rng(0)
+    blocked = ~floor_plan.free
+    rows, cols = np.nonzero(floor_plan.free)
+    for index in rng.choice(len(rows), 40, replace=False):
+        row, col = rows[index], cols[index]
+        x, y = floor_plan.cell_to_world(row, col)
+        first_blocked = col + int(np.argmax(blocked[row, col:]))
+        expected = floor_plan.origin[0] + first_blocked * floor_plan.resolution - x
+        for height in (0.3, 1.5, 2.4):
+            distance = _ray_distance(world, np.array([x, y, height]), np.array([1.0, 0.0, 0.0]))
+            assert distance == pytest.approx(expected, abs=1e-3), (row, col, height)
+    # and the collision layer agrees with the grid at sampled points
+    layer = world.layers[floor_plan.map_id]
+    points = rng.uniform([0, 0], [20, 12], (500, 2))
+    cells = np.floor(points / 0.1).astype(int)
+    assert np.array_equal(layer.collision.hits(points), blocked[cells[:, 1], cells[:, 0]])
+
+
+def test_images_change_with_motion_and_differ_between_cameras(sim):
+    left, center, right = sim.render()
+    assert left.shape == center.shape == right.shape == (112, 112, 3) and left.dtype == np.uint8
+    assert np.abs(left.astype(int) - right.astype(int)).mean() > 5
+    assert np.abs(left.astype(int) - center.astype(int)).mean() > 5
+    for _ in range(15):
+        sim.step(1.0, 0.3)
+    moved = sim.render()
+    assert np.abs(moved[1].astype(int) - center.astype(int)).mean() > 5
+
+
+def test_driving_into_a_wall_reports_the_contact_and_never_passes(sim, floor_plan):
+    sim.reset(floor_plan.map_id, Pose2D(7.0, 2.5, 0.0))  # facing the wall at x = 9.9 m, below the door
+    infos = [sim.step(1.5, 0.0) for _ in range(60)]
+    hits = [info for info in infos if info.collision]
+    assert hits and hits[0].contact == 'wall'
+    _, pose, velocity = sim.ground_truth()
+    assert 9.9 - 0.55 - 0.2 < pose.x < 9.9 - 0.55  # stopped in front of the wall, not through it
+    assert np.allclose(velocity, 0.0)
+
+
+def test_the_robot_drives_through_the_door(sim, floor_plan):
+    sim.reset(floor_plan.map_id, Pose2D(7.0, 6.0, 0.0))
+    for _ in range(50):
+        assert not sim.step(1.0, 0.0).collision
+    assert sim.ground_truth()[1].x > 11.0
+
+
+def test_obstacles_collide_move_and_show(world, floor_plan):
+    world = SimWorld.from_grid(floor_plan, seed=1, scenario={
+        'obstacles': [{'name': 'crate', 'kind': 'box', 'position': [5.0, 6.0], 'size': [0.6, 0.6, 1.0]}],
+        'pedestrians': [{'name': 'walker', 'path': [[15.0, 8.0], [15.0, 10.0]], 'speed': 1.0}]})
+    sim = SpotSim(world)
+    sim.reset(floor_plan.map_id, Pose2D(3.0, 6.0, 0.0))
+    before = sim.render()[1]
+    infos = [sim.step(1.0, 0.0) for _ in range(30)]
+    assert any(info.contact == 'crate' for info in infos)
+    assert sim.ground_truth()[1].x < 5.0 - 0.3 - 0.55 + 1e-6
+    world.move_obstacle('crate', Pose2D(5.0, 3.0, 0.0))
+    assert not np.array_equal(sim.render()[1], before)
+    assert world.obstacles['walker'].pose.y > 8.0  # walked while the robot stepped
+    with pytest.raises(WorldError, match='collides with crate'):
+        sim.teleport(floor_plan.map_id, Pose2D(5.0, 3.0, 0.0))
+    sim.close()
+
+
+def test_scan_sees_walls_and_obstacles(sim, floor_plan):
+    sim.reset(floor_plan.map_id, Pose2D(5.0, 6.0, 0.0))
+    scan = sim.scan()
+    ahead = int(round((0.0 - scan.angle_min) / scan.angle_increment))
+    assert scan.ranges[ahead] > 6.0  # through the door towards the far wall at x = 19.8
+    left = int(round((math.pi / 2 - scan.angle_min) / scan.angle_increment))
+    assert scan.ranges[left] == pytest.approx(11.8 - 6.0, abs=0.1)
+
+
+def test_bad_input_fails_clearly(floor_plan, sim):
+    with pytest.raises(WorldError, match='unknown layer "nowhere"'):
+        sim.reset('nowhere', Pose2D(1.0, 1.0, 0.0))
+    with pytest.raises(WorldError, match='collides with wall'):
+        sim.reset(floor_plan.map_id, Pose2D(10.0, 2.0, 0.0))
+    with pytest.raises(ValueError, match='kind "sofa"'):
+        SimWorld.from_grid(floor_plan, scenario={'obstacles': [{'kind': 'sofa', 'position': [1, 1]}]})

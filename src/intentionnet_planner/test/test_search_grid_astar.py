@@ -4,9 +4,10 @@ import math
 
 import numpy as np
 import pytest
-from intentionnet_planner.search.grid_astar import GridPlanner, NoPathError, PlanningError, grid_astar, path_length
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
+
+from intentionnet_planner.search.grid_astar import GridPlanner, NoPathError, PlanningError, grid_astar, path_length
 
 MOVES = [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)]
 
@@ -82,9 +83,9 @@ def test_unreachable_goal_raises_no_path_error():
 def test_blocked_or_outside_cells_are_rejected_by_name():
     free = np.ones((5, 5), dtype=bool)
     free[2, 2] = False
-    with pytest.raises(PlanningError, match='goal cell .2, 2. is not free'):
+    with pytest.raises(PlanningError, match=r'goal cell \(2, 2\) is not free'):
         grid_astar(free, (0, 0), (2, 2))
-    with pytest.raises(PlanningError, match='start cell .9, 0. lies outside'):
+    with pytest.raises(PlanningError, match=r'start cell \(9, 0\) lies outside'):
         grid_astar(free, (9, 0), (1, 1))
 
 

@@ -1,0 +1,130 @@
+"""The runtime intention tracker: monotone progress along the route, the word to issue, Exit crossings, off route."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from intentionnet_planner.intentions.dlm import FORWARD, STOP, Intention
+from intentionnet_planner.intentions.polyline import heading_at, project
+from intentionnet_planner.search.config import UTM, PlannerConfig
+
+if TYPE_CHECKING:
+    from intentionnet_planner.search.route import Leg, Route
+
+# Progress may slide back this far, so a pose a little behind the last progress still projects on the route.
+_BACK_WINDOW_M = 1.0
+
+
+@dataclass(frozen=True)
+class TrackerState:
+    """What the tracker says after one pose: the word, where along the route, and what happened."""
+
+    word: str
+    progress_m: float
+    distance_left_m: float
+    segment_index: int
+    layer: str
+    crossed_exit: str | None
+    off_route: bool
+    distance_to_route_m: float
+    intention: Intention | None
+
+
+class IntentionTracker:
+    """Follows one route pose by pose; progress never goes back and is searched in a window ahead."""
+
+    def __init__(self, route: Route, config: PlannerConfig):
+        self.route = route
+        self.config = config
+        self.leg_index = 0
+        self.s_leg = 0.0
+        self.off_route_count = 0
+        self._distance = 0.0
+
+    @property
+    def leg(self) -> Leg:
+        """The leg being walked."""
+        return self.route.legs[self.leg_index]
+
+    @property
+    def progress_m(self) -> float:
+        """Route arc length reached so far."""
+        return self.leg.s_start + self.s_leg
+
+    @property
+    def finished(self) -> bool:
+        """Whether the goal is reached."""
+        return self.route.length_m - self.progress_m <= self.config.goal_radius_m
+
+    def update(self, layer: str, x: float, y: float) -> TrackerState:
+        """Take one localised pose (layer = map id or utm) and say what to do now."""
+        crossed = None
+        if layer != self.leg.layer:
+            crossed = self._enter_next_leg_on(layer)
+        if layer == self.leg.layer:
+            self._advance(x, y)
+            if self._exit_reached():
+                self.leg_index += 1
+                self.s_leg = 0.0
+                crossed = self.leg.entry_exit
+        elif not self._previous_layer(layer):
+            self.off_route_count += 1  # a layer the route does not go through now
+        return self._state(crossed)
+
+    def exit_heading(self) -> float:
+        """Direction of travel where the current leg begins (the heading out of the Exit just crossed)."""
+        return heading_at(self.leg.control, self.leg.control_s, 0.0)
+
+    def _enter_next_leg_on(self, layer: str) -> str | None:
+        """The localiser switched layer on its own: jump to the next leg if it lies on that layer."""
+        following = self.leg_index + 1
+        if following < len(self.route.legs) and self.route.legs[following].layer == layer:
+            self.leg_index, self.s_leg = following, 0.0
+            return self.leg.entry_exit
+        return None
+
+    def _previous_layer(self, layer: str) -> bool:
+        """Poses still on the layer just left (the localiser has not re-anchored yet) are ignored."""
+        return self.leg_index > 0 and self.route.legs[self.leg_index - 1].layer == layer
+
+    def _advance(self, x: float, y: float) -> None:
+        """Project into the window ahead; move progress forward only, count poses too far from the route."""
+        leg = self.leg
+        s, distance = project(leg.control, leg.control_s, (x, y), self.s_leg - _BACK_WINDOW_M,
+                              self.s_leg + self.config.progress_window_m)
+        self._distance = distance
+        limit = self.config.off_route_distance_gps_m if leg.layer == UTM else self.config.off_route_distance_m
+        if distance > limit:
+            self.off_route_count += 1
+            return
+        self.off_route_count = 0
+        self.s_leg = max(self.s_leg, s)
+
+    def _exit_reached(self) -> bool:
+        """The leg's closing Exit is passed when progress is within exit_reach_m of it."""
+        return (self.leg_index + 1 < len(self.route.legs)
+                and self.s_leg >= self.leg.length_m - self.config.exit_reach_m)
+
+    def _active_intention(self) -> Intention | None:
+        """The intention of this leg whose influence (begun turn_lookahead_m early) holds, nearest first."""
+        s = self.progress_m
+        lookahead = self.config.turn_lookahead_m
+        active = [i for i in self.leg.intentions
+                  if i.word != STOP and i.s - i.radius - lookahead <= s <= i.s + i.radius]
+        return min(active, key=lambda i: abs(i.s - s)) if active else None
+
+    def _state(self, crossed: str | None) -> TrackerState:
+        """Assemble the answer for the current progress."""
+        intention = self.route.intentions[-1] if self.finished else self._active_intention()
+        return TrackerState(
+            word=intention.word if intention else FORWARD,
+            progress_m=self.progress_m,
+            distance_left_m=max(self.route.length_m - self.progress_m, 0.0),
+            segment_index=self.leg.segment_at(self.s_leg),
+            layer=self.leg.layer,
+            crossed_exit=crossed,
+            off_route=self.off_route_count >= self.config.off_route_updates,
+            distance_to_route_m=self._distance,
+            intention=intention,
+        )

@@ -1,0 +1,77 @@
+"""Planner settings with their defaults in this one place (the node, the CLI and config/planner.yaml use them)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields
+from typing import Any
+
+UTM = 'utm'  # the layer name of the GPS map layer (poses in UTM metres); floor plans use their map id
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """How routes are searched, simplified into intentions and tracked; lengths in metres."""
+
+    rdp_tolerance_m: float = 0.75
+    turn_threshold_deg: float = 35.0
+    min_influence_radius_m: float = 5.0
+    turn_merge_m: float = 3.0
+    turn_lookahead_m: float = 2.0
+    goal_radius_m: float = 1.0
+    snap_distance_m: float = 1.0
+    gps_access_max_m: float = 60.0
+    exit_reach_m: float = 1.0
+    progress_window_m: float = 8.0
+    off_route_distance_m: float = 3.0
+    off_route_distance_gps_m: float = 12.0
+    off_route_updates: int = 5
+
+    @property
+    def turn_threshold_rad(self) -> float:
+        """The turn threshold in radians."""
+        return math.radians(self.turn_threshold_deg)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain mapping, for JSON and ROS parameters."""
+        return asdict(self)
+
+    @classmethod
+    def from_mapping(cls, values: dict[str, Any], source: str = '<config>') -> PlannerConfig:
+        """Overlay known keys on the defaults; an unknown key or a wrong type is an error naming it."""
+        from intentionnet_common.config import merge_config
+
+        merged = merge_config(cls().to_dict(), values, source)
+        config = cls(**merged)
+        config.check(source)
+        return config
+
+    def check(self, source: str = '<config>') -> None:
+        """Every value is in range, or ValueError names the key."""
+        for item in fields(self):
+            value = getattr(self, item.name)
+            if value < 0 or (value == 0 and item.name in _POSITIVE):
+                raise ValueError(f'{source}: "{item.name}" must be {"> 0" if item.name in _POSITIVE else ">= 0"}, '
+                                 f'got {value!r}')
+        if not 0 < self.turn_threshold_deg < 180:
+            raise ValueError(f'{source}: "turn_threshold_deg" must lie in (0, 180), got {self.turn_threshold_deg}')
+
+
+_POSITIVE = {'rdp_tolerance_m', 'turn_threshold_deg', 'progress_window_m', 'off_route_distance_m',
+             'off_route_distance_gps_m', 'off_route_updates', 'exit_reach_m'}
+
+FIELD_HELP = {
+    'rdp_tolerance_m': 'Ramer-Douglas-Peucker tolerance applied to every path before intentions are read off it',
+    'turn_threshold_deg': 'heading change at a control point beyond which the intention is left / right',
+    'min_influence_radius_m': 'smallest radius around a control point in which its turn intention holds (paper: 5)',
+    'turn_merge_m': 'bends closer than this along the path add up into one turn (A* cuts corners in two)',
+    'turn_lookahead_m': 'a turn is issued this far before its influence radius begins',
+    'goal_radius_m': 'stop is issued within this distance of the goal along the route',
+    'snap_distance_m': 'an end or Exit inside an obstacle moves to free space within this distance, else is rejected',
+    'gps_access_max_m': 'a gps: place farther than this from the walking graph is rejected',
+    'exit_reach_m': 'an Exit counts as passed within this distance of it along the route',
+    'progress_window_m': 'progress is searched this far ahead of the last one, so a parallel path cannot capture it',
+    'off_route_distance_m': 'farther than this from the route on a floor plan counts as off route',
+    'off_route_distance_gps_m': 'farther than this from the route on the GPS layer counts as off route',
+    'off_route_updates': 'this many off-route poses in a row ask for a replan',
+}

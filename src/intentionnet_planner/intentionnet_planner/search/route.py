@@ -1,0 +1,141 @@
+"""A planned route: metric segments per layer, joined into legs that carry the DLM intentions."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from intentionnet_planner.intentions.dlm import STOP, Intention, leg_intentions, rdp
+from intentionnet_planner.intentions.polyline import arc_lengths, drop_repeated, project
+from intentionnet_planner.search.config import PlannerConfig
+
+METRIC_KINDS = ('intra', 'gps')  # segments walked on one layer
+TRANSITION_KINDS = ('inter_map', 'inter_layer')  # Exit-to-Exit jumps between layers: no length, no intentions
+
+
+@dataclass
+class RouteSegment:
+    """One edge of the route as a polyline (N x 2 metres in `layer`); a transition holds the arrival point only."""
+
+    layer: str
+    kind: str
+    polyline: np.ndarray
+    from_exit: str | None = None
+    to_exit: str | None = None
+
+    @property
+    def length_m(self) -> float:
+        """Walked length (0 for transitions)."""
+        return float(arc_lengths(self.polyline)[-1]) if self.kind in METRIC_KINDS and len(self.polyline) else 0.0
+
+    def to_json(self) -> dict:
+        """Plain types for JSON output."""
+        return {'layer': self.layer, 'kind': self.kind, 'from_exit': self.from_exit, 'to_exit': self.to_exit,
+                'length_m': round(self.length_m, 3), 'polyline': np.round(self.polyline, 3).tolist()}
+
+
+@dataclass
+class Leg:
+    """Consecutive metric segments on one layer: the stretch the tracker follows between two Exit crossings."""
+
+    layer: str
+    path: np.ndarray            # full-resolution polyline (drawn in the LPE and on plan/path)
+    control: np.ndarray         # RDP control points (tracked, and where intentions sit)
+    s_start: float              # route arc length where the leg begins
+    entry_exit: str | None      # the Exit (on this leg's layer) through which the leg is entered
+    segment_indices: list[int]
+    intentions: list[Intention] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.control_s = arc_lengths(self.control)
+        self.length_m = float(self.control_s[-1]) if len(self.control) else 0.0
+        self.segment_ends_s = np.zeros(0)  # set by assemble_route: where each segment of the leg ends
+
+    def segment_at(self, s_leg: float) -> int:
+        """Index (into Route.segments) of the segment holding leg arc length s_leg."""
+        position = int(np.searchsorted(self.segment_ends_s, s_leg - 1e-9))
+        return self.segment_indices[min(position, len(self.segment_indices) - 1)]
+
+    @property
+    def s_end(self) -> float:
+        """Route arc length where the leg ends."""
+        return self.s_start + self.length_m
+
+
+@dataclass
+class Route:
+    """What plan_route returns: segments, the legs built from them, intentions and total length."""
+
+    segments: list[RouteSegment]
+    legs: list[Leg]
+    intentions: list[Intention]
+    goal_layer: str
+    goal_xy: tuple[float, float]
+
+    @property
+    def length_m(self) -> float:
+        """Length along the tracked (simplified) legs."""
+        return self.legs[-1].s_end if self.legs else 0.0
+
+    @property
+    def layers(self) -> list[str]:
+        """The layers in the order they are walked."""
+        return [leg.layer for leg in self.legs]
+
+    @property
+    def exits(self) -> list[str]:
+        """Every Exit on the route, in order."""
+        names: list[str] = []
+        for segment in self.segments:
+            for name in (segment.from_exit, segment.to_exit):
+                if name is not None and (not names or names[-1] != name):
+                    names.append(name)
+        return names
+
+    def to_json(self) -> dict:
+        """The route as plain JSON types: length, layers, Exits, polylines, intentions."""
+        return {'length_m': round(self.length_m, 3), 'layers': self.layers, 'exits': self.exits,
+                'goal': {'layer': self.goal_layer, 'x': round(self.goal_xy[0], 3), 'y': round(self.goal_xy[1], 3)},
+                'segments': [segment.to_json() for segment in self.segments],
+                'intentions': [intention.to_json() for intention in self.intentions]}
+
+
+def assemble_route(segments: list[RouteSegment], config: PlannerConfig) -> Route:
+    """Join metric segments per layer into legs, simplify them and read the intentions off them."""
+    if not segments or segments[0].kind not in METRIC_KINDS:
+        raise ValueError('a route starts with a metric segment')
+    legs: list[Leg] = []
+    entry_exit: str | None = None
+    pending: list[int] = []
+    s_start = 0.0
+
+    def close_leg() -> None:
+        nonlocal s_start
+        path = drop_repeated(np.concatenate([segments[i].polyline for i in pending]))
+        control = rdp(path, config.rdp_tolerance_m) if len(path) > 1 else np.repeat(path, 2, axis=0)
+        leg = Leg(segments[pending[0]].layer, path, control, s_start, entry_exit, list(pending))
+        leg.segment_ends_s = np.array([project(control, leg.control_s, segments[i].polyline[-1])[0] for i in pending])
+        leg.intentions = leg_intentions(leg.layer, control, s_start, config.turn_threshold_rad,
+                                        config.min_influence_radius_m, config.turn_merge_m)
+        legs.append(leg)
+        s_start = leg.s_end
+        pending.clear()
+
+    for index, segment in enumerate(segments):
+        if segment.kind in TRANSITION_KINDS:
+            if pending:
+                close_leg()
+            entry_exit = segment.to_exit
+            continue
+        if pending and segments[pending[-1]].layer != segment.layer:
+            raise ValueError(f'segment {index} changes layer without a transition')
+        pending.append(index)
+    if not pending:
+        raise ValueError('a route ends with a metric segment')
+    close_leg()
+    goal = legs[-1].control[-1]
+    stop = Intention(legs[-1].layer, (float(goal[0]), float(goal[1])), STOP, config.goal_radius_m, legs[-1].s_end)
+    legs[-1].intentions.append(stop)
+    intentions = [intention for leg in legs for intention in leg.intentions]
+    return Route(segments, legs, intentions, legs[-1].layer, stop.position)

@@ -17,5 +17,7 @@ setup(
     description='Map-lite hierarchical planner: site bundles, A*, DLM/LPE intentions, planner node.',
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
-    entry_points={'console_scripts': [], 'intentionnet.commands': []},
+    entry_points={'console_scripts': [], 'intentionnet.commands': [
+        'map = intentionnet_planner.map_command:register',
+    ]},
 )

@@ -17,5 +17,8 @@ setup(
     description='GPS/odometry localiser with mode switching and Exit re-anchoring.',
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
-    entry_points={'console_scripts': [], 'intentionnet.commands': []},
+    entry_points={
+        'console_scripts': ['localiser_node = intentionnet_localiser.localiser_node:main'],
+        'intentionnet.commands': [],
+    },
 )

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import yaml
 from pyproj import CRS, Transformer
+from pyproj.exceptions import CRSError
 
 # sensor_msgs/NavSatStatus and NavSatFix constants, repeated so this module needs no ROS.
 STATUS_FIX = 0
@@ -48,7 +49,10 @@ class UtmProjector:
     """WGS84 latitude/longitude to easting/northing in one UTM zone (the site's)."""
 
     def __init__(self, epsg: int):
-        crs = CRS.from_epsg(epsg)
+        try:
+            crs = CRS.from_epsg(epsg)
+        except CRSError as exc:
+            raise ValueError(f'utm_epsg: EPSG:{epsg} is not a known coordinate system') from exc
         if not crs.is_projected or 'UTM' not in crs.name:
             raise ValueError(f'utm_epsg: EPSG:{epsg} ({crs.name}) is not a UTM zone (expected 326xx or 327xx)')
         self.epsg = epsg

@@ -17,5 +17,14 @@ setup(
     description='DECISION and IntentionNet learned controllers: datasets, training, inference, node, replay.',
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
-    entry_points={'console_scripts': [], 'intentionnet.commands': []},
+    entry_points={
+        'console_scripts': ['controller_node = intentionnet_controller.controller_node:main'],
+        'intentionnet.commands': [
+            'dataset = intentionnet_controller.commands:register_dataset',
+            'train = intentionnet_controller.commands:register_train',
+            'export = intentionnet_controller.commands:register_export',
+            'replay = intentionnet_controller.replay:register',
+            'play = intentionnet_controller.play:register',
+        ],
+    },
 )

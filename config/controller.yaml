@@ -1,0 +1,12 @@
+# controller_node parameters (load with --ros-args --params-file config/controller.yaml).
+/**:
+  ros__parameters:
+    checkpoint: ''                         # required: a file from `intentionnet train` (RUN/best.pt)
+    device: cpu
+    threads: 0
+    camera_timeout_s: 0.5
+    intention_timeout_s: 2.0               # 0: a DLM word stays valid until the next one
+    sync_slop_s: 0.05
+    frame_stride: 0                        # 0: the stride the checkpoint was trained with
+    watchdog_rate_hz: 10.0
+    status_rate_hz: 1.0

@@ -1,0 +1,20 @@
+# IntentionNet steered by LPE: a CNN on the LPE image, concatenated with the camera features, one MLP.
+# Its dataset needs the LPE images: build it with a config setting dataset.topics.lpe: intention/lpe.
+model:
+  architecture: intentionnet_lpe
+  image_size: 64
+  stem_widths: [16, 16]
+  block_widths: [32, 64]
+  lpe_widths: [16, 32, 64]
+  head_pool: 2
+  head_hidden: 64
+  dropout: 0.3
+training:
+  sequence_length: 35
+  batch_size: 8
+  base_lr: 2.5e-5
+  epochs: 30
+  lr_milestones: [20, 26]
+  threads: 2
+dataset:
+  topics: {lpe: intention/lpe}

@@ -1,0 +1,94 @@
+"""Training-time data rules: intention balancing by subsampling, the mirror augmentation, colour jitter."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import torch
+from torch import Tensor
+
+MIRRORED = {'left': 'right', 'right': 'left'}
+
+
+def window_classes(intentions: list[np.ndarray], n_classes: int, min_share: float) -> np.ndarray:
+    """Label each window by its globally rarest intention covering at least min_share of its frames."""
+    counts = np.bincount(np.concatenate(intentions).astype(np.int64), minlength=n_classes)
+    rarity = np.argsort(counts, kind='stable')  # rarest first
+    labels = []
+    for window in intentions:
+        share = np.bincount(window.astype(np.int64), minlength=n_classes) / max(len(window), 1)
+        present = [k for k in rarity if share[k] >= min_share and share[k] > 0]
+        labels.append(present[0] if present else int(np.argmax(share)))
+    return np.asarray(labels, dtype=np.int64)
+
+
+def balanced_selection(classes: np.ndarray, rng: np.random.Generator, ratio: float = 1.0) -> np.ndarray:
+    """Subsample every class to at most ratio x the smallest class present; a fresh draw on every call."""
+    present = [k for k in np.unique(classes)]
+    if not present:
+        return np.zeros(0, dtype=np.int64)
+    smallest = min(int((classes == k).sum()) for k in present)
+    quota = max(1, int(math.floor(smallest * ratio)))
+    chosen = []
+    for k in present:
+        members = np.flatnonzero(classes == k)
+        chosen.append(rng.choice(members, size=min(quota, members.size), replace=False))
+    return np.sort(np.concatenate(chosen))
+
+
+def mirror_table(names: list[str]) -> np.ndarray:
+    """Index map that swaps left and right names (cameras or intentions), leaving the others."""
+    return np.asarray([names.index(MIRRORED.get(name, name)) if MIRRORED.get(name, name) in names else i
+                       for i, name in enumerate(names)], dtype=np.int64)
+
+
+def mirror(images: Tensor, intention: Tensor, command: Tensor, which: Tensor, camera_table: np.ndarray,
+           intention_table: np.ndarray | None) -> tuple[Tensor, Tensor, Tensor]:
+    """For the windows in `which`: flip images, swap left/right cameras and intentions, negate angular.
+
+    images (B, T, cameras, 3, H, W); intention (B, T) indices or LPE images (B, T, 3, H, W) when the
+    table is None (an LPE image is flipped like the cameras); command (B, T, 2)."""
+    if not bool(which.any()):
+        return images, intention, command
+    images, command = images.clone(), command.clone()
+    cams = torch.as_tensor(camera_table, device=images.device)
+    images[which] = images[which].flip(-1)[:, :, cams]
+    command[which, :, 1] = -command[which, :, 1]
+    intention = intention.clone()
+    if intention_table is None:
+        intention[which] = intention[which].flip(-1)
+    else:
+        intention[which] = torch.as_tensor(intention_table, device=intention.device)[intention[which]]
+    return images, intention, command
+
+
+_RGB_TO_YIQ = torch.tensor([[0.299, 0.587, 0.114], [0.596, -0.274, -0.322], [0.211, -0.523, 0.312]])
+_GREY = torch.tensor([0.299, 0.587, 0.114])
+
+
+def colour_jitter(images: Tensor, strength: dict[str, float], generator: torch.Generator | None = None) -> Tensor:
+    """Brightness, contrast, saturation and hue drawn once per window, the same for its frames and cameras.
+
+    images (B, T, cameras, 3, H, W) in [0, 1]."""
+    b = images.shape[0]
+
+    def draw(spread: float) -> Tensor:
+        u = torch.rand(b, generator=generator) * 2 - 1
+        return (1 + spread * u).view(b, 1, 1, 1, 1, 1).to(images)
+
+    grey = _GREY.to(images).view(1, 1, 1, 3, 1, 1)
+    x = images * draw(strength['brightness'])
+    mean = (x * grey).sum(3, keepdim=True).mean((4, 5), keepdim=True)
+    x = (x - mean) * draw(strength['contrast']) + mean
+    luma = (x * grey).sum(3, keepdim=True)
+    x = (x - luma) * draw(strength['saturation']) + luma
+    if strength['hue'] > 0:
+        angle = (torch.rand(b, generator=generator) * 2 - 1) * strength['hue'] * 2 * math.pi
+        cos, sin = torch.cos(angle), torch.sin(angle)
+        rotation = torch.zeros(b, 3, 3)
+        rotation[:, 0, 0] = 1
+        rotation[:, 1, 1], rotation[:, 1, 2], rotation[:, 2, 1], rotation[:, 2, 2] = cos, -sin, sin, cos
+        matrix = (torch.linalg.inv(_RGB_TO_YIQ) @ rotation @ _RGB_TO_YIQ).to(images)
+        x = torch.einsum('bij,btcjhw->btcihw', matrix, x)
+    return x.clamp(0, 1)

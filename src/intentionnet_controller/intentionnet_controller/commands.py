@@ -1,0 +1,124 @@
+"""`intentionnet dataset build`, `intentionnet train` and `intentionnet export`: argument parsing only."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+
+
+def _fail(exc: Exception) -> int:
+    """Print a clear one-line error and return the failure exit code."""
+    print(f'error: {exc}', file=sys.stderr)
+    return 1
+
+
+def register_dataset(subparsers) -> None:
+    """`intentionnet dataset build BAG... --out DIR`."""
+    parser = subparsers.add_parser('dataset', help='turn recorded bags into a training set',
+                                   description='Build and inspect controller training sets.')
+    actions = parser.add_subparsers(dest='dataset_action', metavar='ACTION', required=True)
+    build = actions.add_parser(
+        'build', help='convert ROS 2 bags (MCAP or sqlite3) into cached, synchronised sequences',
+        description='Synchronise the three cameras, the DLM intention and cmd_vel (the label is the first '
+                    'command after each frame), keep every n-th frame, split at gaps and cache resized frames '
+                    'as .npy memmaps in DIR (written to a temporary folder, renamed when complete).')
+    build.add_argument('bags', nargs='+', metavar='BAG', help='bag folders (rosbag2 MCAP or sqlite3)')
+    build.add_argument('--out', required=True, metavar='DIR', help='dataset folder to create')
+    build.add_argument('--config', metavar='FILE', default=None,
+                       help='YAML with a "dataset:" section (topics, image_size, frame_stride, ...); '
+                            'default config/controller_dataset.yaml values are the built-in defaults')
+    build.add_argument('--force', action='store_true', help='replace DIR if it exists')
+    build.add_argument('--json', action='store_true', help='print the summary as JSON')
+    build.set_defaults(func=run_dataset)
+
+
+def run_dataset(args: argparse.Namespace) -> int:
+    """Build the dataset and print its summary."""
+    from .bags import BagError
+    from .config import ConfigError
+    from .dataset import DatasetError, build_dataset
+
+    try:
+        summary = build_dataset(args.bags, args.out, args.config, force=args.force, progress=not args.json)
+    except (BagError, ConfigError, DatasetError, OSError) as exc:
+        return _fail(exc)
+    if args.json:
+        print(json.dumps(summary, indent=2))
+        return 0
+    print(f'{args.out}: {summary["frames"]} frames in {summary["sequences"]} sequences from {summary["bags"]} bags, '
+          f'{summary["hours"]:.3f} h, one frame every {summary["frame_period_s"]:.3f} s')
+    total = max(summary['frames'], 1)
+    for word, count in summary['intentions'].items():
+        print(f'  {word:>8}: {count:7d} ({100.0 * count / total:5.1f} %)')
+    for bag, counts in summary['dropped'].items():
+        lost = {k: v for k, v in counts.items() if v and k not in ('centre_frames', 'synchronised_frames')}
+        print(f'  {bag}: {counts["synchronised_frames"]}/{counts["centre_frames"]} centre frames synchronised'
+              + (f' (dropped: {lost})' if lost else ''))
+    return 0
+
+
+def add_train_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of `intentionnet train` (shared with the torchrun entry)."""
+    parser.add_argument('--config', required=True, metavar='FILE',
+                        help='model/training YAML, e.g. config/models/decision_small.yaml')
+    parser.add_argument('--data', required=True, metavar='DIR', help='dataset folder from `intentionnet dataset build`')
+    parser.add_argument('--out', required=True, metavar='RUN', help='run folder: last.pt, best.pt, tensorboard/')
+    parser.add_argument('--epochs', type=int, default=None, help='override training.epochs')
+    parser.add_argument('--max-minutes', type=float, default=None,
+                        help='stop (and save) after this many minutes; overrides training.max_minutes')
+    parser.add_argument('--resume', action='store_true', help='continue RUN/last.pt')
+    parser.add_argument('--json', action='store_true', help='print the run summary as JSON (no progress bar)')
+
+
+def register_train(subparsers) -> None:
+    """`intentionnet train --config FILE --data DIR --out RUN`."""
+    parser = subparsers.add_parser(
+        'train', help='train a controller (TBPTT; one CPU or torchrun DDP)',
+        description='Train DECISION or an IntentionNet controller. Under torchrun each process trains on a '
+                    'shard (DistributedDataParallel, gloo on CPU, NCCL on GPUs); --nproc N starts torchrun '
+                    'for you on this machine.')
+    add_train_arguments(parser)
+    parser.add_argument('--nproc', type=int, default=1, help='processes on this machine (starts torchrun)')
+    parser.set_defaults(func=run_train)
+
+
+def run_train(args: argparse.Namespace) -> int:
+    """Train in this process, or hand over to torchrun for several."""
+    nproc = getattr(args, 'nproc', 1)
+    if nproc > 1 and 'WORLD_SIZE' not in os.environ:
+        return _torchrun(args, nproc)
+    from .checkpoint import CheckpointError
+    from .config import ConfigError
+    from .dataset import DatasetError
+    from .training import train
+
+    try:
+        summary = train(args.config, args.data, args.out, epochs=args.epochs, max_minutes=args.max_minutes,
+                        resume=args.resume, progress=not args.json)
+    except (CheckpointError, ConfigError, DatasetError, OSError) as exc:
+        return _fail(exc)
+    if int(os.environ.get('RANK', '0')) != 0:
+        return 0
+    if args.json:
+        print(json.dumps({k: v for k, v in summary.items() if k != 'history'}, indent=2))
+    else:
+        last = summary['history'][-1] if summary['history'] else {}
+        print(f'{summary["epochs_done"]} epochs in {summary["seconds"]:.0f} s ({summary["frames_per_s"]:.0f} frames/s)'
+              f'{", stopped by the time limit" if summary["stopped_by_time"] else ""}; '
+              f'last epoch: {last}; best: {summary["best"]}')
+    return 0
+
+
+def _torchrun(args: argparse.Namespace, nproc: int) -> int:
+    """Re-run this training under torchrun with nproc processes."""
+    command = [sys.executable, '-m', 'torch.distributed.run', '--standalone', f'--nproc-per-node={nproc}',
+               '-m', 'intentionnet_controller.training', '--config', args.config, '--data', args.data,
+               '--out', args.out]
+    for flag, value in (('--epochs', args.epochs), ('--max-minutes', args.max_minutes)):
+        if value is not None:
+            command += [flag, str(value)]
+    command += ['--resume'] * args.resume + ['--json'] * args.json
+    return subprocess.call(command)

@@ -1,0 +1,87 @@
+"""What the controller node decides, without ROS: step the policy, or command zero and say why."""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import Counter
+from dataclasses import dataclass, field
+from typing import Any
+
+ZERO_REASONS = ('no intention yet', 'intention stale', 'stop', 'cameras stale', 'non-finite output')
+
+
+@dataclass
+class Command:
+    """A velocity to publish and, for a zero command, the reason."""
+
+    linear: float
+    angular: float
+    reason: str = ''
+
+
+@dataclass
+class ControllerCore:
+    """Watchdog and stride logic around a Policy (anything with step/reset/intention_kind)."""
+
+    policy: Any
+    camera_timeout_s: float
+    intention_timeout_s: float     # 0: an intention never goes stale (latched)
+    frame_stride: int = 1          # run the network on every n-th frame, repeat its command in between
+    intention: Any = None
+    intention_time: float = -math.inf
+    frame_time: float = -math.inf
+    frames: int = 0
+    steps: int = 0
+    step_ms: float = 0.0
+    last: Command = field(default_factory=lambda: Command(0.0, 0.0, 'no intention yet'))
+    zeros: Counter = field(default_factory=Counter)
+    _memory_fresh: bool = True
+
+    def on_intention(self, value: Any, now: float) -> None:
+        """A new intention (DLM word or LPE image)."""
+        self.intention, self.intention_time = value, now
+
+    def _zero(self, reason: str) -> Command:
+        """Zero command; memories are cleared so a resumed run starts from a clean history."""
+        if not self._memory_fresh:
+            self.policy.reset()
+            self._memory_fresh = True
+        self.zeros[reason] += 1
+        self.last = Command(0.0, 0.0, reason)
+        return self.last
+
+    def on_frame(self, images: tuple, now: float) -> Command:
+        """A synchronised camera set: the command to publish for it."""
+        self.frame_time = now
+        self.frames += 1
+        if self.intention is None:
+            return self._zero('no intention yet')
+        if self.intention_timeout_s > 0 and now - self.intention_time > self.intention_timeout_s:
+            return self._zero('intention stale')
+        if isinstance(self.intention, str) and self.intention == 'stop':
+            return self._zero('stop')
+        if self.last.reason or (self.frames - 1) % self.frame_stride == 0:
+            started = time.perf_counter()
+            linear, angular = self.policy.step(images, self.intention)
+            self.step_ms = (time.perf_counter() - started) * 1000.0
+            self.steps += 1
+            self._memory_fresh = False
+            if not (math.isfinite(linear) and math.isfinite(angular)):
+                return self._zero('non-finite output')
+            self.last = Command(linear, angular)
+        return self.last
+
+    def watchdog(self, now: float) -> Command | None:
+        """Called at a fixed rate: a zero command while the cameras are stale, else None."""
+        if now - self.frame_time > self.camera_timeout_s:
+            return self._zero('cameras stale')
+        return None
+
+    def status(self) -> tuple[str, dict[str, Any]]:
+        """A one-line state and the values for the status message."""
+        state = self.last.reason or 'driving'
+        return state, {'state': state, 'frames': self.frames, 'steps': self.steps, 'step_ms': round(self.step_ms, 2),
+                       'linear_mps': round(self.last.linear, 3), 'angular_radps': round(self.last.angular, 3),
+                       'intention': self.intention if isinstance(self.intention, str) else 'lpe image',
+                       **{f'zero_{k.replace(" ", "_")}': v for k, v in self.zeros.items()}}

@@ -1,0 +1,110 @@
+"""The controller node: three cameras + intention in, cmd_vel out at the camera rate, watchdog, status."""
+
+from __future__ import annotations
+
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import Twist
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, qos_profile_sensor_data
+from sensor_msgs.msg import Image
+from std_msgs.msg import String
+
+from intentionnet_common import status
+from intentionnet_common.lifecycle import run_node
+from intentionnet_common.params import Param, declare
+
+from .controller_core import ControllerCore
+from .images import rgb_from_fields
+from .sync import ApproximateSync
+
+CAMERAS = ('left', 'center', 'right')
+PARAMS = {
+    'checkpoint': Param('', 'controller checkpoint file (.pt) from `intentionnet train`', read_only=True),
+    'device': Param('cpu', 'torch device for the network (cpu, cuda, cuda:1)', read_only=True),
+    'threads': Param(0, 'torch CPU threads (0: torch default)', 0, 64, read_only=True),
+    'camera_timeout_s': Param(0.5, 'cameras older than this: publish zero', 0.01, 60.0),
+    'intention_timeout_s': Param(2.0, 'intention older than this: publish zero (0: never stale)', 0.0, 3600.0),
+    'sync_slop_s': Param(0.05, 'camera stamps farther apart than this are not one frame', 0.0, 1.0),
+    'frame_stride': Param(0, 'run the network on every n-th frame (0: the stride it was trained with)', 0, 100),
+    'watchdog_rate_hz': Param(10.0, 'rate of the staleness check and of zero commands while stale', 1.0, 100.0),
+    'status_rate_hz': Param(1.0, 'rate of ~/status', 0.1, 10.0),
+}
+
+
+def image_array(msg: Image):
+    """sensor_msgs/Image -> HxWx3 uint8 RGB."""
+    return rgb_from_fields(msg.encoding, msg.height, msg.width, msg.step, msg.data)
+
+
+class ControllerNode(Node):
+    """Thin ROS wrapper around ControllerCore and a loaded policy."""
+
+    def __init__(self):
+        super().__init__('controller')
+        p = declare(self, PARAMS)
+        if not p['checkpoint']:
+            raise ValueError('parameter "checkpoint" is empty: give the controller checkpoint file')
+        import torch
+
+        from . import load_policy
+
+        if p['threads']:
+            torch.set_num_threads(p['threads'])
+        policy = load_policy(p['checkpoint'], p['device'])
+        stride = p['frame_stride'] or int(policy.metadata.get('dataset', {}).get('frame_stride', 1))
+        self.core = ControllerCore(policy, p['camera_timeout_s'], p['intention_timeout_s'], stride)
+        self.sync = ApproximateSync(list(CAMERAS), p['sync_slop_s'])
+        self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', QoSProfile(depth=10))
+        self.status_pub = self.create_publisher(DiagnosticArray, '~/status', QoSProfile(depth=10))
+        for camera in CAMERAS:
+            self.create_subscription(Image, f'camera/{camera}/image_raw',
+                                     lambda msg, c=camera: self.on_image(c, msg), qos_profile_sensor_data)
+        if policy.intention_kind == 'lpe':
+            self.create_subscription(Image, 'intention/lpe', self.on_lpe, QoSProfile(depth=10))
+        else:
+            self.create_subscription(String, 'intention/dlm', self.on_dlm, QoSProfile(depth=10))
+        self.create_timer(1.0 / p['watchdog_rate_hz'], self.on_watchdog)
+        self.create_timer(1.0 / p['status_rate_hz'], self.on_status)
+        self.checkpoint, self.stride = p['checkpoint'], stride
+
+    def on_dlm(self, msg: String) -> None:
+        self.core.on_intention(msg.data.strip(), time.monotonic())
+
+    def on_lpe(self, msg: Image) -> None:
+        self.core.on_intention(image_array(msg), time.monotonic())
+
+    def on_image(self, camera: str, msg: Image) -> None:
+        """Queue the frame; a complete set runs the policy and publishes its command."""
+        stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        matched = self.sync.add(camera, stamp, msg)
+        if matched is None:
+            return
+        try:
+            images = tuple(image_array(matched[1][c]) for c in CAMERAS)
+        except ValueError as exc:
+            self.get_logger().error(f'bad camera image: {exc}', throttle_duration_sec=5.0)
+            return
+        self.publish(self.core.on_frame(images, time.monotonic()))
+
+    def on_watchdog(self) -> None:
+        command = self.core.watchdog(time.monotonic())
+        if command is not None:
+            self.publish(command)
+
+    def publish(self, command) -> None:
+        twist = Twist()
+        twist.linear.x, twist.angular.z = float(command.linear), float(command.angular)
+        self.cmd_pub.publish(twist)
+
+    def on_status(self) -> None:
+        state, values = self.core.status()
+        level = status.OK if state == 'driving' else (status.ERROR if state == 'non-finite output' else status.WARN)
+        values.update(checkpoint=self.checkpoint, frame_stride=self.stride)
+        self.status_pub.publish(status.make_status(self, level, state, values))
+
+
+def main() -> None:
+    """Entry point of `controller_node`."""
+    raise SystemExit(run_node(ControllerNode))

@@ -17,7 +17,9 @@ setup(
     description='Map-lite hierarchical planner: site bundles, A*, DLM/LPE intentions, planner node.',
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
-    entry_points={'console_scripts': [], 'intentionnet.commands': [
+    entry_points={'console_scripts': ['planner_node = intentionnet_planner.planner_node:main'],
+                  'intentionnet.commands': [
         'map = intentionnet_planner.map_command:register',
+        'plan = intentionnet_planner.plan_command:register',
     ]},
 )

@@ -75,3 +75,28 @@ FIELD_HELP = {
     'off_route_distance_gps_m': 'farther than this from the route on the GPS layer counts as off route',
     'off_route_updates': 'this many off-route poses in a row ask for a replan',
 }
+
+# The planner node's own parameters (besides the PlannerConfig fields): default, description, range.
+NODE_PARAMETERS: dict[str, tuple[Any, str, float | None, float | None]] = {
+    'site': ('', 'path to the site bundle (folder or site.yaml)', None, None),
+    'start': ('', 'start place (MAP_ID:X,Y or gps:LAT,LON) used until a localisation pose arrives', None, None),
+    'robot_radius_m': (0.35, 'inflation of the floor plans for planning', 0.0, 2.0),
+    'intention_rate_hz': (10.0, 'rate of intention/dlm and intention/lpe', 0.5, 100.0),
+    'status_rate_hz': (1.0, 'rate of ~/status', 0.1, 10.0),
+    'lpe_size_px': (112, 'LPE image side in pixels', 16, 1024),
+    'lpe_width_m': (20.0, 'LPE image side in metres', 2.0, 200.0),
+    'past_path_length_m': (30.0, 'how much of the walked path the LPE draws in red', 0.0, 1000.0),
+    'replan_min_interval_s': (2.0, 'at least this long between two replans caused by leaving the route', 0.0, 60.0),
+}
+
+
+def load_params_file(path: str) -> PlannerConfig:
+    """PlannerConfig from a ROS parameter file (`/**: ros__parameters:`), node-only keys ignored."""
+    from intentionnet_common.config import ConfigError, load_yaml
+
+    data = load_yaml(path)
+    try:
+        values = dict(next(iter(data.values()))['ros__parameters'])
+    except (StopIteration, KeyError, TypeError, AttributeError):
+        raise ConfigError(f'{path}: expected "/**: ros__parameters: {{...}}"') from None
+    return PlannerConfig.from_mapping({k: v for k, v in values.items() if k not in NODE_PARAMETERS}, str(path))

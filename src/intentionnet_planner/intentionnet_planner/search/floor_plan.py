@@ -35,10 +35,14 @@ class FloorPlanSearch:
         origin = np.asarray(self.grid.origin, dtype=float)
         return origin + (cells[:, ::-1].astype(float) + 0.5) * resolution
 
+    def cell_paths(self, start: tuple[int, int], goals: Sequence[tuple[int, int]]) -> list[np.ndarray | None]:
+        """Polylines between snapped cells (None where unreachable), sharing one A* frontier."""
+        return [None if cells is None else self.polyline(cells) for cells in self.planner.paths_from(start, goals)]
+
     def paths(self, start_xy: Sequence[float], goals_xy: Sequence[Sequence[float]], what: str = 'start',
               goal_names: Sequence[str] | None = None) -> list[np.ndarray | None]:
         """Polylines from one point to each goal (None where unreachable), sharing one A* frontier."""
         names = goal_names or (['goal'] if len(goals_xy) == 1 else [f'goal {i}' for i in range(len(goals_xy))])
         start = self.snap(start_xy, what)
         goals = [self.snap(goal, name) for goal, name in zip(goals_xy, names, strict=True)]
-        return [None if cells is None else self.polyline(cells) for cells in self.planner.paths_from(start, goals)]
+        return self.cell_paths(start, goals)

@@ -11,9 +11,9 @@ import numpy as np
 from intentionnet_common.geometry import Pose2D
 
 # Defaults give about 15 m of position error over a 1 km route (the paper's Spot odometry):
-# 1% scale error (10 m along track), a heading bias of 1.5e-5 rad/m (7.5 m across track) and
-# heading noise of 3e-4 rad/sqrt(m) (about 5 m across track, 1 sigma).
-ODOMETRY_DEFAULTS = {'scale_error': 0.01, 'yaw_bias_rad_per_m': 1.5e-5, 'xy_noise_m_per_sqrt_m': 0.01,
+# 1% scale error (10 m along track), a heading bias of 2e-5 rad/m (10 m across track on a straight
+# kilometre) and heading noise of 3e-4 rad/sqrt(m) (about 5 m across track, 1 sigma).
+ODOMETRY_DEFAULTS = {'scale_error': 0.01, 'yaw_bias_rad_per_m': 2.0e-5, 'xy_noise_m_per_sqrt_m': 0.01,
                      'yaw_noise_rad_per_sqrt_m': 3.0e-4, 'yaw_rate_scale_error': 0.0}
 GPS_DEFAULTS = {'sigma_m': 1.5, 'bias_sigma_m': 1.0, 'bias_time_s': 60.0, 'near_building_m': 15.0,
                 'multipath_per_s': 0.02, 'multipath_jump_m': [5.0, 20.0], 'multipath_duration_s': [2.0, 8.0],

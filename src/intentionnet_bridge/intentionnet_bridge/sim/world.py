@@ -20,6 +20,7 @@ from intentionnet_bridge.sim.appearance import (
 from intentionnet_bridge.sim.collision import CollisionGrid
 from intentionnet_bridge.sim.meshes import MeshData, extrude_segments, wall_segments
 from intentionnet_bridge.sim.scenario import Obstacle, load_scenario
+from intentionnet_bridge.sim.sensors import GpsReference
 from intentionnet_common.config import merge_config
 from intentionnet_common.geometry import Pose2D
 
@@ -83,17 +84,23 @@ class SimWorld:
     # -- construction ----------------------------------------------------------------------------
     @classmethod
     def from_grid(cls, grid, seed: int = 0, scenario=None, config: dict[str, Any] | None = None,
-                  gps=None) -> SimWorld:
-        """A one-layer world from an OccupancyMap (the layer is named after grid.map_id); fast enough per episode."""
+                  gps: GpsReference | tuple[float, float] | None = None, indoor: bool = True) -> SimWorld:
+        """A one-layer world from an OccupancyMap (the layer is named after grid.map_id); fast enough per episode.
+
+        `gps`: a GpsReference, or the (lat, lon) of the grid's origin for a flat local frame whose walls cause
+        multipath; without it the world has no GPS. `indoor` worlds never get a fix.
+        """
         config = merge_config(WORLD_DEFAULTS, config or {}, 'world config')
         blocked = _blocked_cells(grid)
         if blocked.ndim != 2 or blocked.all():
             raise WorldError(f'map "{grid.map_id}": no free cells, nothing to drive on')
-        layer = Layer(grid.map_id, Pose2D(0.0, 0.0, 0.0), 0.0,
-                      CollisionGrid(tuple(grid.origin), float(grid.resolution), blocked), indoor=True)
+        collision = CollisionGrid(tuple(float(v) for v in grid.origin), float(grid.resolution), blocked)
+        layer = Layer(grid.map_id, Pose2D(0.0, 0.0, 0.0), 0.0, collision, indoor=indoor)
+        if isinstance(gps, tuple):
+            gps = GpsReference.flat(gps[0], gps[1], wall_distance(collision))
         world = cls({layer.id: layer}, config, seed, gps=gps)
         builder = WorldBuilder(world, np.random.default_rng(seed))
-        builder.add_floor_plan(layer, ceiling=config['ceiling'])
+        builder.add_floor_plan(layer, ceiling=config['ceiling'] and indoor)
         world._spec = builder.finish()
         for obstacle in load_scenario(scenario, layer.id):
             world._check_layer(obstacle.layer, f'obstacle "{obstacle.name}"')
@@ -279,6 +286,19 @@ class WorldBuilder:
         self.spec.worldbody.add_light(type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, dir=list(light.direction),
                                       diffuse=list(light.diffuse), castshadow=False, pos=[0, 0, 50])
         return self.spec
+
+
+def wall_distance(grid: CollisionGrid):
+    """A lookup of the distance (m) from a layer-frame point to the nearest blocked cell."""
+    from scipy.ndimage import distance_transform_edt
+
+    distance = distance_transform_edt(~grid.blocked) * grid.resolution
+
+    def lookup(x: float, y: float) -> float:
+        rows, cols, inside = grid.cells(np.array([[x, y]]))
+        return float(distance[rows[0], cols[0]]) if inside[0] else 0.0
+
+    return lookup
 
 
 def _yaw_quat(yaw: float) -> list[float]:

@@ -54,6 +54,19 @@ def _exit_xy(site: Site, frames: dict[str, Pose2D], node: str) -> tuple[float, f
     return data['x'], data['y']
 
 
+def _fit_limits(ax, site: Site, corners: list[tuple[float, float]]) -> None:
+    """Axis limits around the walk graph and the drawn floor plans (imshow's transform defeats autoscaling)."""
+    points = list(corners)
+    if site.gps_layer is not None:
+        points += [(d['x'], d['y']) for _, d in site.gps_layer.graph.nodes(data=True)]
+    if not points:
+        return
+    xs, ys = zip(*points, strict=True)
+    margin = 0.03 * max(max(xs) - min(xs), max(ys) - min(ys), 1.0)
+    ax.set_xlim(min(xs) - margin, max(xs) + margin)
+    ax.set_ylim(min(ys) - margin, max(ys) + margin)
+
+
 def render_site(site: Site, out: str | Path, dpi: int = 150) -> Path:
     """Write the PNG and return its path."""
     import matplotlib
@@ -70,6 +83,7 @@ def render_site(site: Site, out: str | Path, dpi: int = 150) -> Path:
             ax.fill(*polygon.exterior.xy, color='0.85', zorder=1)
         for line in site.gps_layer.walkways:
             ax.plot(*line.xy, color='0.45', linewidth=1.2, zorder=2)
+    corners: list[tuple[float, float]] = []
     for map_id, pose in frames.items():
         grid = site.local_maps[map_id].grid
         picture = np.where(grid.free & ~grid.unknown, 1.0, np.where(grid.unknown, 0.7, 0.15))
@@ -77,7 +91,9 @@ def render_site(site: Site, out: str | Path, dpi: int = 150) -> Path:
         placement = Affine2D().rotate(pose.yaw).translate(pose.x, pose.y) + ax.transData
         ax.imshow(picture, origin='lower', extent=extent, cmap='gray', vmin=0, vmax=1, alpha=0.85,
                   transform=placement, zorder=3, interpolation='nearest')
-        label = Affine2D().rotate(pose.yaw).translate(pose.x, pose.y).transform((extent[0], extent[3]))
+        to_figure = Affine2D().rotate(pose.yaw).translate(pose.x, pose.y)
+        corners += [tuple(to_figure.transform((x, y))) for x in extent[:2] for y in extent[2:]]
+        label = to_figure.transform((extent[0], extent[3]))
         ax.text(*label, f' {map_id}', fontsize=8, va='bottom', zorder=6)
     for u, v, data in site.connectivity.edges(data=True):
         colour = EDGE_STYLE[data['kind']][0]
@@ -92,6 +108,7 @@ def render_site(site: Site, out: str | Path, dpi: int = 150) -> Path:
     if site.gps_layer is not None:
         handles.append(Line2D([], [], color='0.45', label='walkable OSM ways'))
     ax.legend(handles=handles, loc='upper left', fontsize=8)
+    _fit_limits(ax, site, corners)
     ax.set_aspect('equal')
     ax.set_title(f'site {site.name}: {len(site.local_maps)} floor plans, {len(site.exits)} Exits')
     ax.set_xlabel('easting [m]' if site.gps_layer is not None else 'x [m]')

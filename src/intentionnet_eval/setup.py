@@ -17,5 +17,8 @@ setup(
     description='Metrics, classical baselines (PID, DWA) and the paper experiments.',
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
-    entry_points={'console_scripts': [], 'intentionnet.commands': []},
+    entry_points={
+        'console_scripts': ['baseline_controller_node = intentionnet_eval.baseline_node:main'],
+        'intentionnet.commands': [],
+    },
 )

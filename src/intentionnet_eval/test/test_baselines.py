@@ -1,14 +1,24 @@
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped, Twist
+from nav_msgs.msg import Path as PathMsg
+from rclpy.qos import QoSDurabilityPolicy, QoSProfile
+from std_msgs.msg import String
 
 from intentionnet_common.config import ConfigError
 from intentionnet_common.geometry import Pose2D
+from intentionnet_common.status import status_values
+from intentionnet_common.testing import node_processes, wait_for
 from intentionnet_eval.baselines import DWAController, PathFollower, PIDTracker, load_baseline_config, make_baseline
 from intentionnet_eval.baselines.config import PARAM_DOCS, config_from_dict, default_dict, flatten, unflatten
 from intentionnet_eval.baselines.path import VelocityLimits
+from intentionnet_eval.baselines.runtime import BaselineRunner, LayeredPath, scan_arrays
 
 ROOT = Path(__file__).resolve().parents[3]
 DT = 0.1
@@ -168,3 +178,88 @@ def test_bad_config_names_the_key(tmp_path):
     bad.write_text('/**:\n  ros__parameters:\n    limits:\n      max_linear_mps: fast\n')
     with pytest.raises(ConfigError, match=r'b.yaml.*limits.max_linear_mps'):
         load_baseline_config(bad)
+
+
+def test_runner_follows_the_part_of_the_path_on_its_layer_and_stops_when_it_must():
+    runner = BaselineRunner(config_from_dict({'method': 'dwa'}))
+    assert runner.command(0.0) == (0.0, 0.0) and runner.state == 'waiting for a path'
+    layers = ('utm', 'utm', 'lab', 'lab', 'lab')
+    runner.offer_path(LayeredPath(layers, np.array([[50, 50], [60, 50], [0, 0], [5, 0], [5, 5]], float)))
+    runner.offer_pose(0.0, 'lab', Pose2D(0.0, 0.0, 0.0))
+    assert runner.command(0.1) == (0.0, 0.0) and runner.state == 'stale scan'
+    scan = scan_arrays(-1.5, 0.01, [np.nan, 0.01, 3.0, 50.0], 0.1, 30.0)
+    assert np.isinf(scan[1][[0, 1, 3]]).all() and scan[1][2] == 3.0
+    for step in range(1, 6):
+        runner.offer_scan(0.1 * step, scan)
+        runner.offer_pose(0.1 * step, 'lab', Pose2D(0.0, 0.0, 0.0))
+        linear, _ = runner.command(0.1 * step)
+    assert linear > 0.0 and runner.state == 'driving'
+    np.testing.assert_allclose(runner.controller.follower.path, [[0, 0], [5, 0], [5, 5]])
+    assert runner.command(2.0) == (0.0, 0.0) and runner.state == 'stale pose'
+    runner.offer_pose(2.0, 'lab_l2', Pose2D(0.0, 0.0, 0.0))
+    runner.offer_scan(2.0, scan)
+    assert runner.command(2.05) == (0.0, 0.0) and 'no part' in runner.state
+    runner.offer_pose(2.1, 'lab', Pose2D(0.0, 0.0, 0.0))
+    runner.offer_intention('stop')
+    assert runner.command(2.1) == (0.0, 0.0) and runner.state == 'stop intention'
+
+
+def test_node_drives_on_topics_and_publishes_zero_on_stop_and_on_stale_pose():
+    node_script = ROOT / 'src' / 'intentionnet_eval' / 'intentionnet_eval' / 'baseline_node.py'
+    command = [sys.executable, str(node_script), '--ros-args', '--params-file',
+               str(ROOT / 'config' / 'baselines.yaml'), '-p', 'method:=pid', '-p', 'node.stale_timeout_s:=0.3']
+    rclpy.init()
+    node = rclpy.create_node('baseline_node_test')
+    latched = QoSProfile(depth=1, durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
+    path_pub = node.create_publisher(PathMsg, 'plan/path', latched)
+    pose_pub = node.create_publisher(PoseStamped, 'localisation/pose', 10)
+    dlm_pub = node.create_publisher(String, 'intention/dlm', 10)
+    commands, statuses = [], []
+    node.create_subscription(Twist, 'cmd_vel', lambda m: commands.append((m.linear.x, m.angular.z)), 10)
+    node.create_subscription(DiagnosticArray, 'baseline_controller/status', statuses.append, 10)
+
+    def spin():
+        rclpy.spin_once(node, timeout_sec=0.02)
+
+    def publish_pose():
+        msg = PoseStamped()
+        msg.header.frame_id = 'lab'
+        msg.pose.orientation.w = 1.0
+        pose_pub.publish(msg)
+
+    path = PathMsg()
+    path.header.frame_id = 'lab'
+    for x, y in [(0.0, 0.0), (5.0, 0.0), (5.0, 5.0)]:
+        stamped = PoseStamped()
+        stamped.pose.position.x, stamped.pose.position.y = x, y
+        path.poses.append(stamped)
+    try:
+        with node_processes(command) as (process,):
+            wait_for(lambda: pose_pub.get_subscription_count() > 0 and len(commands) > 0, 30.0,
+                     'the baseline node to start', poll=spin)
+            path_pub.publish(path)
+
+            def driving():
+                publish_pose()
+                spin()
+                return bool(commands) and commands[-1][0] > 0.05
+
+            wait_for(driving, 10.0, 'a forward command from the PID', poll=spin)
+            wait_for(lambda: bool(commands) and commands[-1] == (0.0, 0.0), 5.0, 'zero on a stale pose', poll=spin)
+            dlm_pub.publish(String(data='stop'))
+
+            def stopped_while_fresh():
+                publish_pose()
+                spin()
+                return bool(statuses) and status_values(statuses[-1]).get('state') == 'stop intention'
+
+            wait_for(stopped_while_fresh, 10.0, 'the status to report the stop intention', poll=spin)
+            publish_pose()
+            commands.clear()
+            wait_for(lambda: len(commands) >= 3, 5.0, 'commands after stop', poll=spin)
+            assert all(c == (0.0, 0.0) for c in commands)
+            assert process.process.poll() is None
+            assert process.stop() == 0
+    finally:
+        node.destroy_node()
+        rclpy.shutdown()

@@ -58,7 +58,8 @@ class OccupancyMap:
 
     def cell_to_world(self, row: int, col: int) -> tuple[float, float]:
         """Centre of a cell in map metres."""
-        return (self.origin[0] + (col + 0.5) * self.resolution, self.origin[1] + (row + 0.5) * self.resolution)
+        return (float(self.origin[0] + (col + 0.5) * self.resolution),
+                float(self.origin[1] + (row + 0.5) * self.resolution))
 
     def contains(self, x: float, y: float) -> bool:
         """Whether the point lies on the grid."""

@@ -88,8 +88,10 @@ def time_message(seconds: float) -> Time:
 class BridgeNode(Node):
     """Publishes cameras, odom, gps/fix, scan (and in sim /clock, sim/ground_truth); drives from cmd_vel."""
 
-    def __init__(self):
+    def __init__(self, bosdyn_api=None):
+        """`bosdyn_api`: the SDK entry points (tests pass a recording fake; None loads bosdyn-client)."""
         super().__init__('bridge_node')
+        self.bosdyn_api = bosdyn_api
         self.settings = declare(self, PARAMETERS)
         backend = self.settings['backend']
         if backend not in ('sim', 'spot'):
@@ -250,7 +252,7 @@ class SpotDriver:
                                          qos_profile_sensor_data)
         config = {**SPOT_DEFAULTS, 'hostname': s['spot_hostname'], 'command_horizon_s': s['command_horizon_s']}
         try:
-            self.session = SpotSession(config, load_credentials(s['credentials_file'] or None))
+            self.session = SpotSession(config, load_credentials(s['credentials_file'] or None), node.bosdyn_api)
             self.session.start()
         except (ValueError, RuntimeError):
             if self.cameras is not None:

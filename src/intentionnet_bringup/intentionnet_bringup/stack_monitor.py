@@ -1,0 +1,143 @@
+"""Watches a running stack for the operator: progress, interventions, the run log; no control of its own."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped, Twist
+from nav_msgs.msg import Odometry, Path
+from rclpy.qos import DurabilityPolicy, QoSProfile
+from std_msgs.msg import String
+
+from intentionnet_bringup.run_log import RunLog
+from intentionnet_common.geometry import Pose2D, quaternion_from_yaw, yaw_from_quaternion
+from intentionnet_common.status import status_values
+from intentionnet_eval.intervention import InterventionMonitor, InterventionPolicy
+
+
+@dataclass
+class Progress:
+    """The live line of the terminal."""
+
+    distance_left_m: float | None = None
+    intention: str = '-'
+    mode: str = '-'
+    speed_mps: float = 0.0
+    sim_time_s: float = 0.0
+    collisions: int = 0
+
+    def line(self, elapsed_s: float, interventions: int) -> str:
+        """One terminal line; fixed width so it overwrites itself cleanly."""
+        left = f'{self.distance_left_m:7.1f} m' if self.distance_left_m is not None else '      ? m'
+        return (f'left {left} | intention {self.intention:7s} | loc {self.mode:8s} | '
+                f'{self.speed_mps:4.2f} m/s | wall {elapsed_s:6.1f} s | sim {self.sim_time_s:6.1f} s | '
+                f'interventions {interventions}')
+
+
+class StackMonitor:
+    """Subscribes what a run needs for its report; resets the robot onto the route when it is stuck."""
+
+    def __init__(self, node, policy: InterventionPolicy, intervene: bool = True):
+        self.node = node
+        self.log = RunLog()
+        self.progress = Progress()
+        self.policy = policy
+        self.intervene = intervene
+        self.monitors: dict[str, InterventionMonitor] = {}
+        self.started = time.monotonic()
+        self._collisions_seen = 0
+        self.teleport_pub = node.create_publisher(PoseStamped, 'sim/teleport', 10)
+        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        node.create_subscription(Odometry, 'sim/ground_truth', self.on_truth, 50)
+        node.create_subscription(PoseStamped, 'localisation/pose', self.on_estimate, 50)
+        node.create_subscription(Twist, 'cmd_vel', self.on_command, 50)
+        node.create_subscription(String, 'intention/dlm', self.on_intention, 10)
+        node.create_subscription(String, 'localisation/mode', self.on_mode, 10)
+        node.create_subscription(Path, 'plan/path', self.on_path, latched)
+        node.create_subscription(DiagnosticArray, 'planner/status', self.on_planner_status, 10)
+        node.create_subscription(DiagnosticArray, 'bridge/status', self.on_bridge_status, 10)
+
+    def on_truth(self, msg: Odometry) -> None:
+        """Record the true pose, and intervene when the rule says so."""
+        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        layer, p = msg.header.frame_id, msg.pose.pose
+        pose = Pose2D(p.position.x, p.position.y, yaw_from_quaternion(
+            p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w))
+        self.log.add_truth(t, layer, pose.x, pose.y)
+        self.progress.sim_time_s = t
+        self.progress.speed_mps = abs(msg.twist.twist.linear.x)
+        collided = self.progress.collisions > self._collisions_seen
+        if collided:
+            self._collisions_seen = self.progress.collisions
+            self.log.collisions.append((t, layer, pose.x, pose.y))
+        monitor = self.monitors.get(layer)
+        if monitor is None or not self.intervene:
+            return
+        reset = monitor.update(t, pose, collided)
+        if reset is not None:
+            self.log.interventions.append((t, layer, pose.x, pose.y))
+            self.teleport(layer, reset)
+
+    def teleport(self, layer: str, pose: Pose2D) -> None:
+        """Ask the simulator to move the robot (the human intervention of the paper)."""
+        msg = PoseStamped()
+        msg.header.frame_id = layer
+        msg.header.stamp = self.node.get_clock().now().to_msg()
+        msg.pose.position.x, msg.pose.position.y = pose.x, pose.y
+        (msg.pose.orientation.x, msg.pose.orientation.y,
+         msg.pose.orientation.z, msg.pose.orientation.w) = quaternion_from_yaw(pose.yaw)
+        self.teleport_pub.publish(msg)
+
+    def on_estimate(self, msg: PoseStamped) -> None:
+        """The localiser's belief, for drift."""
+        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        self.log.estimate.append((t, msg.header.frame_id, msg.pose.position.x, msg.pose.position.y))
+
+    def on_command(self, msg: Twist) -> None:
+        """Commands, for smoothness (stamped with the last sim time seen)."""
+        self.log.commands.append((self.progress.sim_time_s, msg.linear.x, msg.angular.z))
+
+    def on_intention(self, msg: String) -> None:
+        """Where the intention changed."""
+        self.progress.intention = msg.data
+        self.log.add_intention(self.progress.sim_time_s, msg.data)
+
+    def on_mode(self, msg: String) -> None:
+        """GPS or odometry."""
+        self.progress.mode = msg.data
+
+    def on_path(self, msg: Path) -> None:
+        """The planned route, split per layer (each pose carries its layer in its frame_id)."""
+        import numpy as np
+        self.log.planned.clear()
+        pieces: list[tuple[str, list[tuple[float, float]]]] = []
+        for stamped in msg.poses:
+            layer = stamped.header.frame_id or msg.header.frame_id
+            if not pieces or pieces[-1][0] != layer:
+                pieces.append((layer, []))
+            pieces[-1][1].append((stamped.pose.position.x, stamped.pose.position.y))
+        self.monitors.clear()
+        for layer, points in pieces:
+            polyline = np.array(points)
+            self.log.planned[layer].append(polyline)
+            if len(polyline) >= 2:
+                merged = np.concatenate(self.log.planned[layer]) if len(self.log.planned[layer]) > 1 else polyline
+                self.monitors[layer] = InterventionMonitor(merged, self.policy)
+
+    def on_planner_status(self, msg: DiagnosticArray) -> None:
+        """Distance left along the route."""
+        value = status_values(msg).get('distance_left_m')
+        if value not in (None, '', 'nan'):
+            self.progress.distance_left_m = float(value)
+
+    def on_bridge_status(self, msg: DiagnosticArray) -> None:
+        """The simulator's collision counter."""
+        value = status_values(msg).get('collisions')
+        if value:
+            self.progress.collisions = int(value)
+
+    def status_line(self) -> str:
+        """The live progress line."""
+        return self.progress.line(time.monotonic() - self.started, len(self.log.interventions))

@@ -40,6 +40,16 @@ def rdp(points: np.ndarray, tolerance: float) -> np.ndarray:
     return shapely.get_coordinates(shapely.simplify(line, tolerance, preserve_topology=False))
 
 
+def trim_ends(control: np.ndarray, trim: float) -> np.ndarray:
+    """Drop interior control points within `trim` metres of a leg's ends (a doorway or goal a step aside)."""
+    if len(control) < 3 or trim <= 0:
+        return control
+    s_at = arc_lengths(control)
+    keep = (s_at > trim) & (s_at < s_at[-1] - trim)
+    keep[[0, -1]] = True
+    return control[keep]
+
+
 def turn_angles(points: np.ndarray) -> np.ndarray:
     """Signed heading change at each interior vertex (counter-clockwise, i.e. left, positive), radians."""
     steps = np.diff(points, axis=0)

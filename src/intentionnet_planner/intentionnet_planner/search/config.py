@@ -17,6 +17,7 @@ class PlannerConfig:
     turn_threshold_deg: float = 35.0
     min_influence_radius_m: float = 5.0
     turn_merge_m: float = 3.0
+    end_trim_m: float = 1.5
     turn_lookahead_m: float = 2.0
     goal_radius_m: float = 1.0
     snap_distance_m: float = 1.0
@@ -65,6 +66,7 @@ FIELD_HELP = {
     'turn_threshold_deg': 'heading change at a control point beyond which the intention is left / right',
     'min_influence_radius_m': 'smallest radius around a control point in which its turn intention holds (paper: 5)',
     'turn_merge_m': 'bends closer than this along the path add up into one turn (A* cuts corners in two)',
+    'end_trim_m': 'bends this close to the start, an Exit or the goal are ignored (a doorway a step aside)',
     'turn_lookahead_m': 'a turn is issued this far before its influence radius begins',
     'goal_radius_m': 'stop is issued within this distance of the goal along the route',
     'snap_distance_m': 'an end or Exit inside an obstacle moves to free space within this distance, else is rejected',

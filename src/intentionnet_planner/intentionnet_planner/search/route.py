@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from intentionnet_planner.intentions.dlm import STOP, Intention, leg_intentions, rdp
+from intentionnet_planner.intentions.dlm import STOP, Intention, leg_intentions, rdp, trim_ends
 from intentionnet_planner.intentions.polyline import arc_lengths, drop_repeated, project
 from intentionnet_planner.search.config import PlannerConfig
 
@@ -113,7 +113,8 @@ def assemble_route(segments: list[RouteSegment], config: PlannerConfig) -> Route
     def close_leg() -> None:
         nonlocal s_start
         path = drop_repeated(np.concatenate([segments[i].polyline for i in pending]))
-        control = rdp(path, config.rdp_tolerance_m) if len(path) > 1 else np.repeat(path, 2, axis=0)
+        control = trim_ends(rdp(path, config.rdp_tolerance_m), config.end_trim_m) if len(path) > 1 else np.repeat(
+            path, 2, axis=0)
         leg = Leg(segments[pending[0]].layer, path, control, s_start, entry_exit, list(pending))
         leg.segment_ends_s = np.array([project(control, leg.control_s, segments[i].polyline[-1])[0] for i in pending])
         leg.intentions = leg_intentions(leg.layer, control, s_start, config.turn_threshold_rad,

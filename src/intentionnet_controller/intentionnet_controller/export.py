@@ -55,6 +55,7 @@ def export_torchscript(checkpoint: str | Path, out_dir: str | Path) -> dict[str,
     try:
         with torch.no_grad(), warnings.catch_warnings():
             warnings.simplefilter('ignore', torch.jit.TracerWarning)
+            warnings.simplefilter('ignore', DeprecationWarning)  # TorchScript still loads on the Jetson's torch
             if model.intention_kind == 'lpe':
                 traced = torch.jit.trace(lambda x, lpe: model.step(x, lpe, None, None)[0],
                                          (images, torch.zeros(1, 3, size, size)), check_trace=False)

@@ -1,0 +1,59 @@
+"""`intentionnet replay` on a bag written by the test, and the TorchScript export."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from intentionnet_controller.checkpoint import model_from_checkpoint
+from intentionnet_controller.commands import run_export
+from intentionnet_controller.export import flatten_state
+from intentionnet_controller.replay import metrics, run
+
+
+def test_replay_reports_per_intention_and_writes_csv_and_png(bag, checkpoint, tmp_path, capsys):
+    args = argparse.Namespace(bag=str(bag), checkpoint=str(checkpoint), config=None, stride=None, json=True,
+                              csv=tmp_path / 'frames.csv', png=tmp_path / 'plot.png')
+    assert run(args) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result['frames'] == 135 and result['frame_stride'] == 1  # the checkpoint was "trained" at stride 1
+    assert set(result['per_intention']) == {'forward', 'left', 'right'}
+    assert result['speed_vs_real_time'] > 0
+    assert sum(m['frames'] for m in result['per_intention'].values()) == 135
+    assert len((tmp_path / 'frames.csv').read_text().splitlines()) == 136
+    assert (tmp_path / 'plot.png').read_bytes()[:4] == b'\x89PNG'
+
+
+def test_metrics_are_mae_and_correlation():
+    recorded = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, -1.0]])
+    m = metrics(recorded, recorded * [2.0, 1.0] + [0.0, 0.5])
+    assert m['mae_linear_mps'] == pytest.approx(1.0) and m['mae_angular_radps'] == pytest.approx(0.5)
+    assert m['corr_linear'] == pytest.approx(1.0) and m['corr_angular'] == pytest.approx(1.0)
+    assert metrics(np.ones((3, 2)), recorded)['corr_linear'] is None
+
+
+def test_replay_names_a_bad_checkpoint(bag, tmp_path, capsys):
+    args = argparse.Namespace(bag=str(bag), checkpoint=str(tmp_path / 'none.pt'), config=None, stride=None,
+                              json=True, csv=None, png=None)
+    assert run(args) == 1
+    assert 'none.pt: checkpoint not found' in capsys.readouterr().err
+
+
+def test_torchscript_export_matches_the_eager_model(checkpoint, tmp_path):
+    assert run_export(argparse.Namespace(checkpoint=str(checkpoint), out=str(tmp_path / 'ts'), json=True)) == 0
+    model, _cfg, _ = model_from_checkpoint(checkpoint)
+    model.eval()
+    manifest = json.loads((tmp_path / 'ts' / 'export.json').read_text())
+    left = torch.jit.load(str(tmp_path / 'ts' / 'left.ts'))
+    images = torch.randn(1, 3, 3, 32, 32)
+    traced = left(images, *[torch.zeros(shape) for shape in manifest['memory_shapes']])
+    traced = left(images, *traced[1:])
+    with torch.no_grad():
+        out, state = model.step(images, torch.tensor([1]), None, None)
+        out, state = model.step(images, torch.tensor([1]), state, None)
+    torch.testing.assert_close(traced[0], out)
+    assert len(traced) - 1 == len(flatten_state(state))

@@ -1,0 +1,60 @@
+"""TBPTT training: it over-fits a tiny set, resumes, stops on time and runs under torchrun with two CPU processes."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+import torch
+import yaml
+from conftest import tiny_config
+
+from intentionnet_controller.config import ConfigError
+from intentionnet_controller.training import train
+
+OVERFIT = {'val_fraction': 0.0, 'mirror_probability': 0.0, 'base_lr': 5e-4, 'weight_decay': 0.0,
+           'colour_jitter': {'brightness': 0.0, 'contrast': 0.0, 'saturation': 0.0, 'hue': 0.0},
+           'balance': {'enabled': False, 'min_share': 0.2, 'ratio': 1.0}}
+
+
+def test_tbptt_overfits_a_tiny_sequence_set(dataset_dir, tmp_path):
+    torch.manual_seed(0)
+    config = tiny_config(**OVERFIT)
+    config['model']['dropout'] = 0.0
+    summary = train(config, dataset_dir, tmp_path / 'run', epochs=15, progress=False)
+    losses = [record['train_loss'] for record in summary['history']]
+    assert min(losses[-3:]) < 0.25 * losses[0], losses
+    assert (tmp_path / 'run' / 'best.pt').is_file() and (tmp_path / 'run' / 'tensorboard').is_dir()
+
+
+def test_resume_continues_and_a_used_folder_is_refused(dataset_dir, tmp_path):
+    run = tmp_path / 'run'
+    train(tiny_config(), dataset_dir, run, epochs=1, progress=False)
+    with pytest.raises(ConfigError, match='already holds a run'):
+        train(tiny_config(), dataset_dir, run, epochs=1, progress=False)
+    summary = train(None, dataset_dir, run, epochs=2, resume=True, progress=False)
+    assert summary['epochs_done'] == 2 and len(summary['history']) == 1
+    assert torch.load(run / 'last.pt', weights_only=True)['epoch'] == 2
+
+
+def test_time_limit_stops_and_saves(dataset_dir, tmp_path):
+    summary = train(tiny_config(), dataset_dir, tmp_path / 'run', epochs=1000, max_minutes=1e-4, progress=False)
+    assert summary['stopped_by_time'] and summary['epochs_done'] == 0
+    assert (tmp_path / 'run' / 'last.pt').is_file()
+
+
+def test_torchrun_ddp_with_two_cpu_processes(dataset_dir, tmp_path):
+    config = tmp_path / 'tiny.yaml'
+    config.write_text(yaml.safe_dump(tiny_config()))
+    env = {**os.environ, 'OMP_NUM_THREADS': '1'}
+    done = subprocess.run([sys.executable, '-m', 'torch.distributed.run', '--standalone', '--nproc-per-node=2',
+                           '-m', 'intentionnet_controller.training', '--config', str(config), '--data',
+                           str(dataset_dir), '--out', str(tmp_path / 'run'), '--epochs', '2', '--json'],
+                          env=env, capture_output=True, text=True, timeout=240)
+    assert done.returncode == 0, done.stderr[-3000:]
+    summary = json.loads((tmp_path / 'run' / 'summary.json').read_text())
+    assert summary['world_size'] == 2 and summary['epochs_done'] == 2
+    assert torch.load(tmp_path / 'run' / 'best.pt', weights_only=True)['epoch'] >= 1

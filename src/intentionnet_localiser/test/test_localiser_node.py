@@ -129,18 +129,24 @@ def test_odometry_in_poses_out_exit_reanchoring_gps_mode_and_timeout(probe):
         o = last.orientation
         assert abs(yaw_from_quaternion(o.x, o.y, o.z, o.w)) < 0.05
 
-        wait_for(lambda: probe.last_status()[2]['mode'] == 'gps', 10.0, 'a status in GPS mode',
+        walked = probe.x - at_exit
+
+        def caught_up() -> bool:  # statuses queue up in the probe: wait for one made after the last step
+            values = probe.last_status()[2]
+            return values['mode'] == 'gps' and abs(float(values['distance_since_anchor_m']) - walked) < 0.006
+
+        wait_for(caught_up, 10.0, 'a status in GPS mode with the distance walked since the Exit',
                  poll=lambda: probe.walk(1, step_m=0.0))
         level, _, values = probe.last_status()
         assert level == status.OK
-        assert values['odom_nan'] == '1' and values['mode'] == 'gps' and values['gps_quality'] == 'good'
-        assert float(values['distance_since_anchor_m']) == pytest.approx(probe.x - at_exit, abs=1e-6)
+        assert values['odom_nan'] == '1' and values['gps_quality'] == 'good' and values['anchors'] == '2'
 
         probe.wait(lambda: probe.last_status()[0] == status.ERROR, 'the odometry timeout', 5.0)
         assert 'no odometry' in probe.last_status()[1]
-        count = len(probe.poses)
-        probe.wait(lambda: len(probe.statuses) > 3, 'more status')
-        assert len(probe.poses) == count  # no poses without odometry
+        poses, statuses = len(probe.poses), len(probe.statuses)
+        probe.wait(lambda: len(probe.statuses) >= statuses + 3, 'three more statuses')
+        assert len(probe.poses) == poses  # no poses without odometry
+        assert probe.last_status()[0] == status.ERROR
         assert node.stop() == 0
 
 

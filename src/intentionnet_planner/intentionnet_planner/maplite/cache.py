@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 CACHE_DIR = '.cache'
-CACHE_FORMAT = 3  # bump when what is cached changes shape
+CACHE_FORMAT = 4  # bump when what is cached, or how it is computed, changes
 T = TypeVar('T')
 
 

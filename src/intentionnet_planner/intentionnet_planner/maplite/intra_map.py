@@ -1,28 +1,23 @@
-"""Intra-map edges: shortest grid distances between the Exits of one floor plan."""
+"""Intra-map edges: grid A* distances between the Exits of one floor plan (the planner's own A*)."""
 
 from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from intentionnet_planner.maplite.occupancy import OccupancyMap
 
 
 def exit_distances(grid: OccupancyMap, cells: dict[str, tuple[int, int]]) -> dict[tuple[str, str], float]:
-    """Metres of the shortest 8-connected path on the inflated grid for every pair of Exits (inf: unreachable)."""
-    from skimage.graph import MCP_Geometric
+    """Metres of the shortest A* path on the inflated grid for every pair of Exits (inf: unreachable)."""
+    from intentionnet_planner.search.grid_astar import GridPlanner, path_length
 
-    costs = np.where(grid.planning_free, 1.0, np.inf)
+    planner = GridPlanner(grid.planning_free)
     names = sorted(cells)
     distances: dict[tuple[str, str], float] = {}
     for i, source in enumerate(names[:-1]):
         targets = names[i + 1:]
-        search = MCP_Geometric(costs, fully_connected=True)
-        cumulative, _ = search.find_costs([cells[source]], [cells[t] for t in targets], find_all_ends=True)
-        for target in targets:
-            value = float(cumulative[cells[target]])
-            distances[source, target] = value * grid.resolution if math.isfinite(value) else math.inf
+        for target, path in zip(targets, planner.paths_from(cells[source], [cells[t] for t in targets]), strict=True):
+            distances[source, target] = math.inf if path is None else path_length(path) * grid.resolution
     return distances
 
 

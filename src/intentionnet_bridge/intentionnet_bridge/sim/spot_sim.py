@@ -138,6 +138,8 @@ class SpotSim:
             if exit_layer == layer and math.hypot(pose.x - x, pose.y - y) < self.config['portal_radius_m']:
                 return exit_id
         for exit_id, map_id, x, y in self.world.layer_exits:
+            if layer not in (map_id, 'utm'):
+                continue
             here = self._in_layer(map_id, pose, layer)
             if math.hypot(here.x - x, here.y - y) < self.config['exit_radius_m']:
                 return exit_id

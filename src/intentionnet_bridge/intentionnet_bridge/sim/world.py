@@ -277,6 +277,14 @@ class WorldBuilder:
             camera.alt.xyaxes = side + up
             camera.fovy = cameras['hfov_deg']  # square images by default; SpotSim adjusts for other aspects
 
+    def add_sky(self, rng: np.random.Generator) -> None:
+        """A gradient skybox for outdoor worlds (clear to hazy)."""
+        top = [float(v) for v in rng.uniform([0.25, 0.45, 0.7], [0.5, 0.65, 0.95])]
+        horizon = [float(v) for v in rng.uniform([0.7, 0.75, 0.8], [0.95, 0.95, 1.0])]
+        self.spec.add_texture(name='sky', type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
+                              builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT, rgb1=top, rgb2=horizon,
+                              width=256, height=256)
+
     def finish(self) -> mujoco.MjSpec:
         """Lights and visual settings; the spec is ready to compile with obstacles."""
         light: Lighting = self.lighting

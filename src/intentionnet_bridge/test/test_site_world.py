@@ -1,0 +1,75 @@
+"""The demo campus in one world: floors stacked, portals at stairs, layer changes at doors, GPS outdoors only."""
+
+import math
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from conftest import make_floor_plan
+
+from intentionnet_bridge.sim import SimWorld, SpotSim, WorldError
+from intentionnet_common.geometry import Pose2D
+from intentionnet_planner.maplite import LocalMap, load_site
+
+ROOT = Path(__file__).resolve().parents[3]
+
+
+@pytest.fixture(scope='module')
+def site():
+    return load_site(ROOT / 'maps' / 'demo_campus')
+
+
+@pytest.fixture(scope='module')
+def sim(site):
+    robot = SpotSim(SimWorld.from_site(site, seed=3))
+    yield robot
+    robot.close()
+
+
+def test_layers_are_placed_by_the_site(site, sim):
+    layers = sim.world.layers
+    assert set(layers) == {*site.local_maps, 'utm'}
+    assert layers['lab_l2'].z == pytest.approx(4.0) and layers['lab_l1'].z == 0.0
+    # a point of lab_l1 lands where the site's map_to_utm puts it, in every layer's terms
+    sim.reset('lab_l1', Pose2D(29.25, 4.0, -math.pi / 2))
+    world = sim.world_pose()
+    utm = layers['utm'].from_world_pose(world)
+    expected = site.map_point_to_utm('lab_l1', 29.25, 4.0)
+    assert (utm.x, utm.y) == pytest.approx(expected, abs=1e-6)
+
+
+def test_stairs_are_portals_between_floors(sim):
+    sim.reset('lab_l1', Pose2D(8.0, 19.5, math.pi))
+    portals = [info.portal for info in (sim.step(1.0, 0.0) for _ in range(40)) if info.portal]
+    assert portals[0] == ('lab_l1_stairs_w', 'lab_l2_stairs_w')
+    layer, pose, _ = sim.ground_truth()
+    assert layer == 'lab_l2' and math.hypot(pose.x - 5.0, pose.y - 19.5) < 1.6
+    images = sim.render()
+    assert all(image.std() > 3 for image in images)
+
+
+def test_doors_switch_to_the_outdoor_layer_and_gps_works_outside(sim, site):
+    sim.reset('lab_l1', Pose2D(29.25, 4.0, -math.pi / 2))
+    assert not sim.gps_fix().valid  # indoors: no fix
+    changes = [info.layer_change for info in (sim.step(1.0, 0.0) for _ in range(80)) if info.layer_change]
+    assert changes == [('lab_l1', 'utm')]
+    layer, pose, _ = sim.ground_truth()
+    assert layer == 'utm' and pose.x > 4e5  # UTM metres on the outdoor layer
+    fixes = []
+    for _ in range(50):
+        sim.step(0.0, 0.0)
+        fixes.append(sim.gps_fix())
+    valid = [f for f in fixes if f.valid]
+    assert valid, 'expected GPS fixes outside'
+    east, north = zip(*(site.gps_layer.projection.to_utm(f.latitude, f.longitude) for f in valid), strict=True)
+    assert math.hypot(np.median(east) - pose.x, np.median(north) - pose.y) < 10.0
+
+
+def test_a_site_that_cannot_be_built_fails_clearly():
+    plan = make_floor_plan('solid')
+    plan.free[:] = False
+    site = SimpleNamespace(name='broken', local_maps={'solid': LocalMap('solid', None, None, plan)}, exits={},
+                           connections=[], gps_layer=None, map_to_utm=lambda map_id: None)
+    with pytest.raises(WorldError, match='map "solid" has no free cells'):
+        SimWorld.from_site(site)

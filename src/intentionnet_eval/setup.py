@@ -19,6 +19,10 @@ setup(
     extras_require={'test': ['pytest']},
     entry_points={
         'console_scripts': ['baseline_controller_node = intentionnet_eval.baseline_node:main'],
-        'intentionnet.commands': [],
+        'intentionnet.commands': [
+            'generate = intentionnet_eval.imitation.generate_command:register',
+            'dagger = intentionnet_eval.imitation.dagger_command:register',
+            'evaluate-policy = intentionnet_eval.imitation.evaluate_command:register',
+        ],
     },
 )

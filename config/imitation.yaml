@@ -1,0 +1,54 @@
+# Imitation learning in simulation: expert demonstrations, DAgger and closed-loop evaluation
+# (intentionnet generate / dagger / evaluate-policy). Defaults live in
+# intentionnet_eval/imitation/config.py; this file holds the values the shipped models were made with.
+sim:
+  image_width: 64            # the small controller's input size: rendering costs grow with pixels
+  image_height: 64
+episode:
+  dart_scale: 1.0            # DART noise on the executed command; the clean expert command is the label
+  record_lpe: true           # also record intention/lpe so the LPE-steered controller trains on the same bags
+  lpe_size_px: 64
+routes:
+  train: {min_length_m: 30.0, max_length_m: 90.0, min_turns: 1}
+  eval: {min_length_m: 100.0, max_length_m: 300.0, min_turns: 3}
+  eval_floorplan: {min_length_m: 40.0, max_length_m: 150.0, min_turns: 2}
+generate:
+  workers: 2
+  seed: 0
+evaluate:
+  worlds: heldout
+  episodes_per_world: 1
+  localisation: odometry     # intentions from drifting odometry anchored at the start, as on the robot
+  seed: 7
+dagger:
+  worlds: train:40@5000      # DAgger drives its own training worlds, never the held-out set
+  rounds: 2
+  episodes_per_round: 16
+  expert_share: [0.5, 0.2]
+  eval_worlds: heldout
+  eval_episodes_per_world: 1
+controller:                  # the controller training config (see config/models/decision_small.yaml)
+  model:
+    architecture: decision
+    image_size: 64
+    stem_widths: [16, 16]
+    block_widths: [16, 32, 64]
+    head_pool: 2
+    head_hidden: 64
+    dropout: 0.3
+    max_linear_mps: 1.0
+    max_angular_radps: 1.0
+  training:
+    sequence_length: 35
+    k1: 5
+    k2: 10
+    batch_size: 8
+    base_lr: 2.5e-5
+    weight_decay: 5.0e-4
+    epochs: 30
+    lr_milestones: [20, 26]
+    val_fraction: 0.1
+    threads: 2
+  dataset:
+    image_size: 64
+    frame_stride: 1          # recorded at the 10 Hz control rate; the policy runs at that rate too

@@ -1,0 +1,1 @@
+"""Imitation learning in simulation: procedural worlds, the expert teleoperator, recording, DAgger, evaluation."""

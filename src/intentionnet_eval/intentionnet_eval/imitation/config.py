@@ -1,0 +1,80 @@
+"""Settings of data generation, DAgger and closed-loop evaluation: defaults here, config/imitation.yaml overrides."""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+from intentionnet_common.config import ConfigError, load_yaml, merge_config
+from intentionnet_eval.imitation.expert import DartConfig, ExpertConfig
+
+EPISODE_DEFAULTS: dict[str, Any] = {
+    'dart_scale': 1.0,
+    'expert_block_s': 2.0,
+    'min_speed_mps': 0.25,
+    'time_slack_s': 30.0,
+    'stop_hold_s': 1.5,
+    'goal_radius_m': 1.0,
+    'stuck_time_s': 5.0,
+    'record_lpe': False,
+    'lpe_size_px': 64,
+    'lpe_width_m': 20.0,
+}
+
+DEFAULTS: dict[str, Any] = {
+    'sim': {'image_width': 64, 'image_height': 64},
+    'episode': EPISODE_DEFAULTS,
+    'expert': asdict(ExpertConfig()),
+    'dart': asdict(DartConfig()),
+    'planner': {},                                  # PlannerConfig overrides (intentions, tracking)
+    'routes': {
+        'min_clearance_m': 0.5,                     # routes keep to cells this far from walls ...
+        'floorplan_min_clearance_m': 0.4,           # ... real floor plans have narrower doors
+        'train': {'min_length_m': 30.0, 'max_length_m': 90.0, 'min_turns': 1},
+        'eval': {'min_length_m': 100.0, 'max_length_m': 300.0, 'min_turns': 3},
+        'eval_floorplan': {'min_length_m': 40.0, 'max_length_m': 150.0, 'min_turns': 2},
+    },
+    'generate': {'workers': 2, 'seed': 0},
+    'evaluate': {'worlds': 'heldout', 'episodes_per_world': 1, 'localisation': 'odometry', 'seed': 7},
+    'dagger': {
+        'worlds': 'train:40@5000',
+        'rounds': 2,
+        'episodes_per_round': 16,
+        'expert_share': [0.5, 0.2],                 # per round: share of time the expert drives (beta)
+        'eval_worlds': 'heldout',
+        'eval_episodes_per_world': 1,
+    },
+    'controller': {},                               # the controller's training config (model/training/dataset)
+}
+
+
+FREE_FORM = {'planner': 'PlannerConfig overrides, checked by the planner',
+             'controller': 'the controller training config, checked by intentionnet train'}
+
+
+def load_imitation_config(path: str | Path | None) -> dict[str, Any]:
+    """Defaults overlaid with a YAML file; unknown keys or wrong types are errors naming the file and key."""
+    if path is None:
+        return copy.deepcopy(DEFAULTS)
+    overrides = load_yaml(path)
+    free_form = {key: overrides.pop(key, {}) for key in FREE_FORM}
+    merged = merge_config({k: v for k, v in DEFAULTS.items() if k not in FREE_FORM}, overrides, str(path))
+    for key, value in free_form.items():
+        if not isinstance(value, dict):
+            raise ConfigError(f'{path}: "{key}" must be a mapping ({FREE_FORM[key]})')
+        merged[key] = value
+    localisation = merged['evaluate']['localisation']
+    if localisation not in ('truth', 'odometry'):
+        raise ConfigError(f'{path}: "evaluate.localisation" must be truth or odometry, got {localisation!r}')
+    shares = merged['dagger']['expert_share']
+    if not (isinstance(shares, list) and all(0.0 <= float(b) <= 1.0 for b in shares)):
+        raise ConfigError(f'{path}: "dagger.expert_share" must be a list of numbers in [0, 1]')
+    return merged
+
+
+def default_config_path() -> Path | None:
+    """config/imitation.yaml of the repository, when run from a checkout."""
+    path = Path(__file__).resolve().parents[4] / 'config' / 'imitation.yaml'
+    return path if path.is_file() else None

@@ -1,0 +1,191 @@
+"""`intentionnet dagger`: run the current policy, let the expert label every frame, aggregate, retrain, evaluate.
+
+Round 0 trains on the given demonstrations (unless a checkpoint is given). Each later round drives
+DAgger worlds with a mixture (the expert's own command executed a share `beta` of the time, the
+policy's otherwise; the expert's command is always the label), adds the new bags to every earlier
+one, rebuilds the dataset and continues training from the previous round's weights. Closed-loop
+success on the evaluation worlds is logged after every round; the round that drives best is kept.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from intentionnet_eval.imitation.generate_command import add_common_arguments, load_config, write_json
+
+
+class DaggerError(RuntimeError):
+    """A DAgger run cannot go on; the message says which round and why."""
+
+
+def register(subparsers) -> None:
+    """Add the `dagger` subcommand."""
+    parser = subparsers.add_parser(
+        'dagger', help='DAgger rounds: run the policy, expert labels, aggregate, retrain, evaluate',
+        description=__doc__.split('\n\n')[1].replace('\n', ' '))
+    parser.add_argument('--data', nargs='+', type=Path, required=True, metavar='DIR',
+                        help='demonstration bags (folders of episode bags from `intentionnet generate`, or bags)')
+    parser.add_argument('--out', type=Path, required=True, help='run folder (rounds, datasets, checkpoints, log)')
+    parser.add_argument('--checkpoint', type=Path, default=None,
+                        help='start from this checkpoint instead of training round 0 (a run folder last.pt)')
+    parser.add_argument('--rounds', type=int, default=None, help='DAgger rounds after round 0 (default: config)')
+    parser.add_argument('--episodes-per-round', type=int, default=None, help='default from the config')
+    parser.add_argument('--worlds', default=None, help='worlds the policy drives to collect data (default: config)')
+    parser.add_argument('--eval-worlds', default=None, help='worlds for closed-loop success (default: config)')
+    parser.add_argument('--eval-episodes-per-world', type=int, default=None, help='default from the config')
+    parser.add_argument('--epochs', type=int, default=None,
+                        help='training epochs of round 0 (default: the controller config)')
+    parser.add_argument('--epochs-per-round', type=int, default=None,
+                        help='epochs added in every later round (default: half of round 0\'s)')
+    parser.add_argument('--max-minutes', type=float, default=None, help='training time limit per round')
+    add_common_arguments(parser)
+    parser.set_defaults(func=run)
+
+
+def run(args) -> int:
+    """Run the rounds and print the per-round closed-loop log."""
+    from intentionnet_common.config import ConfigError
+    from intentionnet_eval.imitation.worlds import WorldError, parse_world_spec
+
+    try:
+        config = load_config(args)
+        dagger = config['dagger']
+        plan = {
+            'rounds': dagger['rounds'] if args.rounds is None else args.rounds,
+            'episodes': args.episodes_per_round or dagger['episodes_per_round'],
+            'worlds': parse_world_spec(args.worlds or dagger['worlds']),
+            'eval_worlds': parse_world_spec(args.eval_worlds or dagger['eval_worlds']),
+            'eval_episodes': args.eval_episodes_per_world or dagger['eval_episodes_per_world'],
+            'epochs': args.epochs, 'epochs_per_round': args.epochs_per_round, 'max_minutes': args.max_minutes,
+            'seed': config['generate']['seed'] if args.seed is None else args.seed,
+            'workers': args.workers or config['generate']['workers'],
+        }
+        bags = demonstration_bags(args.data)
+        if any(source.heldout for source in plan['worlds']):
+            raise WorldError('DAgger may not drive held-out worlds (they stay unseen for evaluation)')
+        log = run_dagger(config, plan, bags, args.out, args.checkpoint, progress=not args.no_progress)
+    except (ConfigError, WorldError, DaggerError) as exc:
+        print(f'dagger: {exc}', file=sys.stderr)
+        return 2
+    print(json.dumps(log, indent=2) if args.json else describe(log))
+    return 0
+
+
+def demonstration_bags(paths: list[Path]) -> list[Path]:
+    """Bag folders under the given folders (a folder holding metadata.yaml is a bag itself)."""
+    bags: list[Path] = []
+    for path in paths:
+        if (path / 'metadata.yaml').is_file():
+            bags.append(path)
+        elif path.is_dir():
+            bags.extend(sorted(p for p in path.iterdir() if (p / 'metadata.yaml').is_file()))
+        else:
+            raise DaggerError(f'{path}: not a bag or a folder of bags')
+    if not bags:
+        raise DaggerError(f'no bags under {", ".join(map(str, paths))}')
+    return bags
+
+
+def run_dagger(config: dict[str, Any], plan: dict[str, Any], bags: list[Path], out_dir: Path,
+               checkpoint: Path | None, progress: bool = True) -> dict[str, Any]:
+    """All rounds; returns (and keeps writing) OUT/dagger.json."""
+    from intentionnet_eval.imitation.evaluate_command import evaluate
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    shares = config['dagger']['expert_share']
+    log: dict[str, Any] = {'rounds': [], 'demonstration_bags': len(bags)}
+    all_bags = list(bags)
+    previous = checkpoint
+    for round_index in range(plan['rounds'] + 1):
+        folder = out_dir / f'round_{round_index}'
+        started = time.monotonic()
+        entry: dict[str, Any] = {'round': round_index}
+        if round_index > 0:
+            beta = float(shares[min(round_index - 1, len(shares) - 1)]) if shares else 0.0
+            collected = collect(config, plan, previous, folder / 'bags', beta, round_index, progress)
+            all_bags.extend(sorted(p for p in (folder / 'bags').iterdir() if (p / 'metadata.yaml').is_file()))
+            entry.update(expert_share=beta, collected=collected)
+        if round_index > 0 or checkpoint is None:
+            previous, training = retrain(config, plan, all_bags, folder, previous if round_index else None,
+                                         progress)
+            entry['training'] = training
+        evaluation = evaluate({f'round_{round_index}': str(previous)}, plan['eval_worlds'], plan['eval_episodes'],
+                              config, config['evaluate']['seed'], plan['workers'],
+                              config['evaluate']['localisation'], progress)
+        entry.update(checkpoint=str(previous), bags=len(all_bags), closed_loop=evaluation['controllers'],
+                     minutes=round((time.monotonic() - started) / 60.0, 2))
+        log['rounds'].append(entry)
+        best = max(log['rounds'], key=lambda e: _score(e['closed_loop']))
+        log['best_round'] = best['round']
+        shutil.copyfile(best['checkpoint'], out_dir / 'best_closed_loop.pt')
+        write_json(out_dir / 'dagger.json', log)
+    return log
+
+
+def _score(closed_loop: dict[str, Any]) -> tuple[float, float]:
+    """Higher is better: success rate first, then fewer interventions per 100 m."""
+    row = next(iter(closed_loop.values()))
+    return row['success_rate'], -row['interventions_per_100m']
+
+
+def collect(config: dict[str, Any], plan: dict[str, Any], checkpoint: Path, out_dir: Path, beta: float,
+            round_index: int, progress: bool) -> dict[str, Any]:
+    """Drive the DAgger worlds with the policy/expert mixture, recording the expert's labels."""
+    from intentionnet_eval.imitation.generate_command import summarise_episodes
+    from intentionnet_eval.imitation.runner import Job, run_jobs
+
+    sources = plan['worlds']
+    jobs = [Job(index=i, source=sources[(round_index * plan['episodes'] + i) % len(sources)], route_kind='train',
+                seed=plan['seed'] + 1000 * round_index, config=config, driver='mixture', dart_scale=0.0,
+                expert_share=beta, out_dir=str(out_dir), policy_path=str(checkpoint))
+            for i in range(plan['episodes'])]
+    results = list(run_jobs(jobs, plan['workers'], f'dagger round {round_index}', progress))
+    summary = summarise_episodes(results)
+    write_json(out_dir.parent / 'collected.json', {'summary': summary, 'episodes': results})
+    return summary
+
+
+def retrain(config: dict[str, Any], plan: dict[str, Any], bags: list[Path], folder: Path,
+            previous: Path | None, progress: bool) -> tuple[Path, dict[str, Any]]:
+    """Rebuild the aggregated dataset and train (continuing from the previous round's weights when given)."""
+    from intentionnet_controller.dataset import build_dataset
+    from intentionnet_controller.training import train
+
+    controller = config['controller']
+    dataset = folder / 'dataset'
+    summary = build_dataset([str(b) for b in bags], dataset, controller, force=True, progress=progress)
+    run_dir = folder / 'train'
+    epochs = plan['epochs'] or controller.get('training', {}).get('epochs', 30)
+    if previous is None:
+        result = train(controller, dataset, run_dir, epochs=epochs, max_minutes=plan['max_minutes'],
+                       progress=progress)
+    else:
+        import torch
+
+        run_dir.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(previous.parent / 'last.pt' if previous.name != 'last.pt' else previous, run_dir / 'last.pt')
+        done = int(torch.load(run_dir / 'last.pt', weights_only=True, map_location='cpu')['epoch'])
+        more = plan['epochs_per_round'] or max(1, epochs // 2)
+        result = train(None, dataset, run_dir, epochs=done + more, max_minutes=plan['max_minutes'], resume=True,
+                       progress=progress)
+    shutil.rmtree(dataset, ignore_errors=True)   # rebuilt from the bags next round; frees the disk
+    training = {k: result[k] for k in ('epochs_done', 'seconds', 'frames_per_s', 'best_val_loss')}
+    training.update(frames=summary['frames'], hours=summary['hours'], intentions=summary['intentions'])
+    return run_dir / 'last.pt', training
+
+
+def describe(log: dict[str, Any]) -> str:
+    """One line per round: data, closed-loop success and interventions."""
+    lines = [f'{"round":<7}{"bags":>6}{"frames":>9}{"success":>9}{"interv/100m":>13}{"minutes":>9}']
+    for entry in log['rounds']:
+        row = next(iter(entry['closed_loop'].values()))
+        frames = entry.get('training', {}).get('frames', 0)
+        lines.append(f'{entry["round"]:<7}{entry["bags"]:>6}{frames:>9}{row["success_rate"]:>9.0%}'
+                     f'{row["interventions_per_100m"]:>13.2f}{entry["minutes"]:>9.1f}')
+    lines.append(f'best round: {log["best_round"]} (copied to best_closed_loop.pt)')
+    return '\n'.join(lines)

@@ -1,0 +1,272 @@
+"""One closed-loop episode in the simulator: who drives (expert, policy or a DAgger mix), who labels, what is recorded.
+
+The intention comes from the planner's IntentionTracker fed the true pose (an operator pressing
+buttons) or the drifting odometry anchored at the start (the robot on its own). A collision or
+5 s without progress is an intervention: the robot is put back on the route and goes on.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from intentionnet_common.geometry import Pose2D
+from intentionnet_eval.imitation.expert import DartConfig, DartNoise, ExpertConfig, ExpertDriver
+from intentionnet_eval.imitation.routes import RoutePlan, RouteSampler
+from intentionnet_eval.imitation.worlds import World
+
+DRIVERS = ('expert', 'policy', 'mixture')
+TELEPORT_GAP_S = 1.0       # recorded time skips this much at an intervention, so datasets split there
+
+
+@dataclass
+class EpisodeSettings:
+    """How an episode runs; every value comes from config/imitation.yaml's `episode` section."""
+
+    driver: str = 'expert'
+    dart_scale: float = 1.0            # expert driver: DART noise on the executed command (0: none)
+    expert_share: float = 0.0          # mixture: share of time the expert's own command is executed
+    expert_block_s: float = 2.0        # mixture: the executor is redrawn every this many seconds
+    localisation: str = 'truth'        # truth | odometry: what the intention tracker is fed
+    min_speed_mps: float = 0.25        # time limit = length / min_speed + slack
+    time_slack_s: float = 30.0
+    stop_hold_s: float = 1.5           # recorded standing still with `stop` at the goal
+    goal_radius_m: float = 1.0
+    stuck_time_s: float = 5.0
+    record_lpe: bool = False
+    lpe_size_px: int = 64
+    lpe_width_m: float = 20.0
+    expert: ExpertConfig = field(default_factory=ExpertConfig)
+    dart: DartConfig = field(default_factory=DartConfig)
+
+    @classmethod
+    def from_config(cls, episode: dict[str, Any], expert: dict[str, Any], dart: dict[str, Any],
+                    **overrides: Any) -> EpisodeSettings:
+        """From the checked config sections, with per-call overrides (driver, shares)."""
+        values = {**episode, **overrides}
+        return cls(**values, expert=ExpertConfig(**expert), dart=DartConfig(**dart))
+
+
+@dataclass
+class EpisodeResult:
+    """What happened: success, interventions, collisions, distances and the samples metrics need."""
+
+    world: str
+    route_length_m: float
+    turns: int
+    success: bool
+    reached_goal: bool
+    interventions: int
+    collisions: int
+    steps: int
+    sim_time_s: float
+    wall_time_s: float
+    driven_m: float
+    intention_counts: dict[str, int]
+    times: np.ndarray
+    true_xy: np.ndarray
+    estimated_xy: np.ndarray
+    commands: np.ndarray
+    bag: str | None = None
+
+    def metrics(self):
+        """The project's RunMetrics of this episode (jerk on the executed commands, drift at the end)."""
+        from intentionnet_eval.metrics import summarise_run
+
+        drift = float(np.linalg.norm(self.estimated_xy[-1] - self.true_xy[-1])) if len(self.true_xy) else None
+        return summarise_run(self.success, self.interventions, self.times, self.true_xy,
+                             self.commands[:, 0], self.commands[:, 1], drift)
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-ready scalars (no sample arrays), with the project's metrics."""
+        metrics = self.metrics()
+        return {'world': self.world, 'route_length_m': round(self.route_length_m, 2), 'turns': self.turns,
+                'success': self.success, 'reached_goal': self.reached_goal, 'interventions': self.interventions,
+                'collisions': self.collisions, 'steps': self.steps, 'sim_time_s': round(self.sim_time_s, 2),
+                'wall_time_s': round(self.wall_time_s, 2), 'driven_m': round(self.driven_m, 2),
+                'intentions': self.intention_counts, 'mean_jerk': round(metrics.mean_jerk, 4),
+                'interventions_per_100m': round(100.0 * self.interventions / max(self.route_length_m, 1e-6), 3),
+                'final_drift_m': None if metrics.final_drift_m is None else round(metrics.final_drift_m, 3),
+                'bag': self.bag}
+
+
+class _OdometryLocaliser:
+    """The start pose composed with drifting odometry; re-anchored where an intervention puts the robot."""
+
+    def __init__(self, sim, pose: Pose2D):
+        self._sim = sim
+        self.anchor(pose)
+
+    def anchor(self, pose: Pose2D) -> None:
+        """Tie the current odometry reading to a known true pose."""
+        self._anchor_pose = pose
+        self._anchor_odom = self._sim.odometry()[0]
+
+    def estimate(self) -> Pose2D:
+        """Where the robot believes it is."""
+        return self._anchor_pose.compose(self._anchor_odom.between(self._sim.odometry()[0]))
+
+
+class Episode:
+    """Runs one route on one simulated world; reusable simulator and route sampler per world."""
+
+    def __init__(self, world: World, sim, sampler: RouteSampler, settings: EpisodeSettings,
+                 planner_config, rng: np.random.Generator):
+        self.world = world
+        self.sim = sim
+        self.sampler = sampler
+        self.settings = settings
+        self.planner_config = planner_config
+        self.rng = rng
+
+    def run(self, route: RoutePlan, policy=None, recorder=None) -> EpisodeResult:
+        """Drive the route once; the recorder (if any) gets the expert's label for every frame."""
+        from intentionnet_eval.intervention import InterventionMonitor, InterventionPolicy
+        from intentionnet_planner.intentions.tracker import IntentionTracker
+        from intentionnet_planner.search.route import RouteSegment, assemble_route
+
+        s = self.settings
+        if s.driver not in DRIVERS:
+            raise ValueError(f'episode driver must be one of {", ".join(DRIVERS)}, got {s.driver!r}')
+        if s.driver != 'expert' and policy is None:
+            raise ValueError(f'the {s.driver} driver needs a policy')
+        layer = self.world.name
+        planned = assemble_route([RouteSegment(layer, 'intra', route.polyline)], self.planner_config)
+        tracker = IntentionTracker(planned, self.planner_config)
+        expert = ExpertDriver(route.polyline, self.sampler.clearance_at, s.expert)
+        noise = DartNoise(s.dart, self.rng, s.dart_scale if s.driver == 'expert' else 0.0)
+        monitor = InterventionMonitor(route.polyline, InterventionPolicy(stuck_time_s=s.stuck_time_s))
+        start = Pose2D(float(route.polyline[0, 0]), float(route.polyline[0, 1]), _heading(route.polyline, 0))
+        self.sim.reset(layer, start)
+        localiser = _OdometryLocaliser(self.sim, start) if s.localisation == 'odometry' else None
+        if policy is not None:
+            policy.reset()
+        dt = float(self.sim.config['dt_s'])
+        limit_s = route.length_m / s.min_speed_mps + s.time_slack_s
+        log = _Log()
+        use_expert = s.driver == 'expert'
+        clock_offset = 0.0
+        goal = route.polyline[-1]
+        stop_left = s.stop_hold_s
+        past: list[tuple[float, float]] = []
+        wall_start = time.monotonic()
+        while self.sim.time < limit_s:
+            _, pose, _ = self.sim.ground_truth()
+            estimate = localiser.estimate() if localiser else pose
+            word = tracker.update(layer, estimate.x, estimate.y).word
+            at_goal = math.hypot(pose.x - goal[0], pose.y - goal[1]) < s.goal_radius_m
+            label = (0.0, 0.0) if at_goal else expert.command(pose, dt)
+            needs_images = recorder is not None or (policy is not None and not use_expert)
+            images = self.sim.render() if needs_images else None
+            lpe = self._lpe(estimate, past, route) if (s.record_lpe and needs_images) or _is_lpe(policy) else None
+            if s.driver == 'mixture' and int(self.sim.time / s.expert_block_s) != int((self.sim.time - dt) /
+                                                                                      s.expert_block_s):
+                use_expert = self.rng.random() < s.expert_share
+            executed = noise(*label, dt) if use_expert else policy.step(images, lpe if _is_lpe(policy) else word)
+            if recorder is not None:
+                odom_pose, odom_velocity = self.sim.odometry()
+                recorder.write_step(self.sim.time + clock_offset, images, word, label, odom_pose,
+                                    (float(odom_velocity[0]), float(odom_velocity[2])), lpe)
+            log.add(self.sim.time, pose, estimate, executed, word)
+            past.append((estimate.x, estimate.y))
+            if at_goal:
+                stop_left -= dt
+                if stop_left <= 0.0:
+                    break
+            info = self.sim.step(*executed)
+            log.collisions += int(info.collision)
+            reset_pose = monitor.update(info.time, info.pose, info.collision)
+            if reset_pose is not None and not at_goal:
+                reset_pose = self._free_pose(layer, reset_pose)
+                self.sim.teleport(layer, reset_pose)
+                expert.reset(monitor.nearest_arclength(np.array([reset_pose.x, reset_pose.y])))
+                if localiser:
+                    localiser.anchor(reset_pose)
+                if policy is not None:
+                    policy.reset()
+                clock_offset += TELEPORT_GAP_S
+        return log.result(self.world.name, route, monitor.count, self.sim.time, time.monotonic() - wall_start,
+                          reached=stop_left < s.stop_hold_s)
+
+    def _free_pose(self, layer: str, pose: Pose2D) -> Pose2D:
+        """The intervention pose, nudged along the route until the body fits (tight doors, furniture)."""
+        for heading_offset in (0.0, 0.3, -0.3, 0.6, -0.6):
+            candidate = Pose2D(pose.x, pose.y, pose.yaw + heading_offset)
+            if self.sim.collision_at(layer, candidate) is None:
+                return candidate
+        return self.sim._free_pose_near(layer, pose.x, pose.y, pose.yaw)
+
+    def _lpe(self, estimate: Pose2D, past: list[tuple[float, float]], route: RoutePlan) -> np.ndarray:
+        """The LPE image at the believed pose: the map, where the robot has been, where the route goes."""
+        from intentionnet_planner.intentions.lpe import render_lpe
+
+        s = self.settings
+        return render_lpe(self.world.grid, estimate, np.asarray(past[-200:]).reshape(-1, 2), route.polyline,
+                          size_px=s.lpe_size_px, width_m=s.lpe_width_m)
+
+
+def _is_lpe(policy) -> bool:
+    """Whether a policy is steered by LPE images rather than DLM words."""
+    return policy is not None and getattr(policy, 'intention_kind', 'dlm') == 'lpe'
+
+
+def _heading(polyline: np.ndarray, index: int, ahead_m: float = 1.0) -> float:
+    """Direction of the route from a point, looking a little ahead."""
+    distance = np.linalg.norm(polyline[index:] - polyline[index], axis=1)
+    far = index + int(np.argmax(distance >= ahead_m)) if (distance >= ahead_m).any() else len(polyline) - 1
+    dx, dy = polyline[far] - polyline[index]
+    return float(math.atan2(dy, dx))
+
+
+class _Log:
+    """Samples gathered during an episode."""
+
+    def __init__(self) -> None:
+        self.times: list[float] = []
+        self.true_xy: list[tuple[float, float]] = []
+        self.estimated_xy: list[tuple[float, float]] = []
+        self.commands: list[tuple[float, float]] = []
+        self.words: dict[str, int] = {}
+        self.collisions = 0
+
+    def add(self, t: float, pose: Pose2D, estimate: Pose2D, command: tuple[float, float], word: str) -> None:
+        """One step."""
+        self.times.append(t)
+        self.true_xy.append((pose.x, pose.y))
+        self.estimated_xy.append((estimate.x, estimate.y))
+        self.commands.append((float(command[0]), float(command[1])))
+        self.words[word] = self.words.get(word, 0) + 1
+
+    def result(self, world: str, route: RoutePlan, interventions: int, sim_time: float, wall_time: float,
+               reached: bool) -> EpisodeResult:
+        """Assemble the episode's result."""
+        true_xy = np.asarray(self.true_xy).reshape(-1, 2)
+        steps = np.linalg.norm(np.diff(true_xy, axis=0), axis=1) if len(true_xy) > 1 else np.zeros(0)
+        driven = float(steps[steps < 1.0].sum())   # teleports are not driving
+        return EpisodeResult(world, route.length_m, route.turns, reached and interventions == 0, reached,
+                             interventions, self.collisions, len(self.times), sim_time, wall_time, driven,
+                             dict(sorted(self.words.items())), np.asarray(self.times), true_xy,
+                             np.asarray(self.estimated_xy).reshape(-1, 2), np.asarray(self.commands).reshape(-1, 2))
+
+
+def make_sim(world: World, sim_config: dict[str, Any], seed: int):
+    """A simulator on the world's walls and furniture, appearance drawn from the seed."""
+    from intentionnet_bridge.sim import SimWorld, SpotSim
+
+    sim_world = SimWorld.from_grid(world.grid, seed=seed, scenario=world.scenario or None)
+    return SpotSim(sim_world, {**sim_config, 'seed': seed})
+
+
+def bag_name(index: int, world: str) -> str:
+    """Episode bag folder name: sortable and saying which world."""
+    return f'episode_{index:05d}_{world}'
+
+
+def out_path(out_dir: Path, index: int, world: str) -> Path:
+    """Where an episode's bag goes."""
+    return Path(out_dir) / bag_name(index, world)

@@ -1,0 +1,146 @@
+"""`intentionnet evaluate-policy`: closed-loop runs of checkpoints and of the expert on the same held-out routes."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from intentionnet_eval.imitation.generate_command import add_common_arguments, load_config, write_json
+
+EXPERT = 'expert'
+
+
+def register(subparsers) -> None:
+    """Add the `evaluate-policy` subcommand."""
+    parser = subparsers.add_parser(
+        'evaluate-policy', help='closed-loop evaluation of learned controllers and the expert in simulation',
+        description='Drive held-out routes (100-300 m, 3+ turns; shorter on the real floor plans) with each '
+                    'checkpoint through load_policy, intentions from the planner\'s tracker on drifting odometry, '
+                    'and with the expert on the same routes. A collision or 5 s stuck is an intervention: the '
+                    'robot is put back on the route. Reports success rate, interventions per 100 m, collisions '
+                    'and mean jerk.')
+    parser.add_argument('--checkpoint', action='append', default=[], type=Path, metavar='FILE',
+                        help='a controller checkpoint (repeatable)')
+    parser.add_argument('--no-expert', action='store_true', help='do not run the expert on the same routes')
+    parser.add_argument('--worlds', default=None, help='world spec (default from the config: heldout)')
+    parser.add_argument('--episodes-per-world', type=int, default=None, help='routes per world (default: config)')
+    parser.add_argument('--localisation', choices=('truth', 'odometry'), default=None,
+                        help='what the intention tracker is fed (default from the config: odometry)')
+    parser.add_argument('--out', type=Path, default=None, help='write the report as JSON here (and a PNG beside it)')
+    add_common_arguments(parser)
+    parser.set_defaults(func=run)
+
+
+def run(args) -> int:
+    """Evaluate, print the table (or JSON), write the report."""
+    from intentionnet_common.config import ConfigError
+    from intentionnet_eval.imitation.worlds import WorldError, parse_world_spec
+
+    try:
+        config = load_config(args)
+        settings = config['evaluate']
+        sources = parse_world_spec(args.worlds or settings['worlds'])
+    except (ConfigError, WorldError) as exc:
+        print(f'evaluate-policy: {exc}', file=sys.stderr)
+        return 2
+    missing = [str(p) for p in args.checkpoint if not p.is_file()]
+    if missing:
+        print(f'evaluate-policy: checkpoint not found: {", ".join(missing)}', file=sys.stderr)
+        return 2
+    controllers: dict[str, str | None] = {} if args.no_expert else {EXPERT: None}
+    controllers.update({path.stem if path.stem not in controllers else str(path): str(path)
+                        for path in args.checkpoint})
+    if not controllers:
+        print('evaluate-policy: nothing to evaluate (give --checkpoint or drop --no-expert)', file=sys.stderr)
+        return 2
+    report = evaluate(controllers, sources, args.episodes_per_world or settings['episodes_per_world'], config,
+                      settings['seed'] if args.seed is None else args.seed,
+                      args.workers or config['generate']['workers'], args.localisation or settings['localisation'],
+                      progress=not args.no_progress)
+    if args.out:
+        write_json(args.out, report)
+        plot_report(report, args.out.with_suffix('.png'))
+    print(json.dumps(report['controllers'], indent=2) if args.json else table(report))
+    return 0
+
+
+def evaluate(controllers: dict[str, str | None], sources, episodes_per_world: int, config: dict[str, Any],
+             seed: int, workers: int, localisation: str, progress: bool = True) -> dict[str, Any]:
+    """Run every controller on the same routes (route i of world w is drawn from (seed, index))."""
+    from intentionnet_eval.imitation.runner import Job, run_jobs
+
+    report: dict[str, Any] = {'localisation': localisation, 'seed': seed, 'episodes_per_world': episodes_per_world,
+                              'worlds': [s.name for s in sources], 'controllers': {}, 'episodes': {}}
+    for name, checkpoint in controllers.items():
+        jobs = [Job(index=w * episodes_per_world + k, source=source, route_kind='eval', seed=seed, config=config,
+                    driver='expert' if checkpoint is None else 'policy', dart_scale=0.0,
+                    localisation=localisation, policy_path=checkpoint, fixed_appearance=True)
+                for w, source in enumerate(sources) for k in range(episodes_per_world)]
+        results = sorted(run_jobs(jobs, workers, f'evaluate {name}', progress), key=lambda r: r['index'])
+        report['controllers'][name] = aggregate(results)
+        report['episodes'][name] = results
+    return report
+
+
+def aggregate(results: list[dict[str, Any]]) -> dict[str, Any]:
+    """The table row: success, interventions per 100 m of route, collisions, jerk, speed, drift."""
+    n = max(len(results), 1)
+    route_m = sum(r['route_length_m'] for r in results)
+    drifts = [r['final_drift_m'] for r in results if r['final_drift_m'] is not None]
+    sim_time = sum(r['sim_time_s'] for r in results)
+    return {
+        'episodes': len(results),
+        'success_rate': round(sum(r['success'] for r in results) / n, 3),
+        'reached_goal_rate': round(sum(r['reached_goal'] for r in results) / n, 3),
+        'interventions': sum(r['interventions'] for r in results),
+        'interventions_per_100m': round(100.0 * sum(r['interventions'] for r in results) / max(route_m, 1e-6), 3),
+        'collisions': sum(r['collisions'] for r in results),
+        'mean_jerk': round(sum(r['mean_jerk'] for r in results) / n, 3),
+        'mean_speed_mps': round(sum(r['driven_m'] for r in results) / max(sim_time, 1e-6), 3),
+        'route_km': round(route_m / 1000.0, 3),
+        'mean_final_drift_m': round(sum(drifts) / len(drifts), 3) if drifts else None,
+    }
+
+
+def table(report: dict[str, Any]) -> str:
+    """A plain-text table, one row per controller."""
+    lines = [f'{len(report["worlds"])} worlds x {report["episodes_per_world"]} routes, intentions from '
+             f'{report["localisation"]}',
+             f'{"controller":<24}{"success":>9}{"interv/100m":>13}{"collisions":>12}{"jerk":>8}{"m/s":>7}{"km":>7}']
+    for name, row in report['controllers'].items():
+        lines.append(f'{name[:23]:<24}{row["success_rate"]:>9.0%}{row["interventions_per_100m"]:>13.2f}'
+                     f'{row["collisions"]:>12d}{row["mean_jerk"]:>8.2f}{row["mean_speed_mps"]:>7.2f}'
+                     f'{row["route_km"]:>7.2f}')
+    return '\n'.join(lines)
+
+
+def plot_report(report: dict[str, Any], path: Path) -> None:
+    """Interventions per 100 m on every world, one bar group per controller."""
+    import matplotlib
+
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    worlds = report['worlds']
+    names = list(report['controllers'])
+    fig, ax = plt.subplots(figsize=(max(6.0, 0.6 * len(worlds) * max(len(names), 1)), 4.0))
+    width = 0.8 / max(len(names), 1)
+    for i, name in enumerate(names):
+        per_world = {w: [] for w in worlds}
+        for episode in report['episodes'][name]:
+            per_world[episode['world']].append(episode['interventions_per_100m'])
+        values = [float(np.mean(per_world[w])) if per_world[w] else 0.0 for w in worlds]
+        success = report['controllers'][name]['success_rate']
+        ax.bar(np.arange(len(worlds)) + i * width, values, width, label=f'{name} (success {success:.0%})')
+    ax.set_xticks(np.arange(len(worlds)) + 0.4 - width / 2, worlds, rotation=40, ha='right', fontsize=8)
+    ax.set_ylabel('interventions per 100 m')
+    ax.set_title(f'held-out closed loop, intentions from {report["localisation"]}')
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    tmp = path.with_name(f'.{path.stem}.tmp.png')
+    fig.savefig(tmp, dpi=100)
+    plt.close(fig)
+    tmp.replace(path)

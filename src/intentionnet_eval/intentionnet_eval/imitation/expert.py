@@ -1,0 +1,201 @@
+"""The simulated teleoperator: pure pursuit on the route with speed regulation, wall avoidance and smooth commands.
+
+The expert sees ground truth. `DartNoise` perturbs what is executed (DART: Laskey et al. 2017)
+while the expert's clean command stays the recorded label, so the data shows recoveries.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from intentionnet_common.geometry import Pose2D, wrap_angle
+
+
+@dataclass(frozen=True)
+class ExpertConfig:
+    """Driving style of the expert (metres, seconds, radians); defaults suit a Spot indoors."""
+
+    cruise_mps: float = 0.9
+    min_mps: float = 0.15
+    max_angular_radps: float = 0.9
+    lookahead_min_m: float = 0.9
+    lookahead_max_m: float = 1.6
+    lookahead_gain_s: float = 0.6
+    preview_m: float = 3.0                # route curvature this far ahead slows the expert down
+    turn_slowdown: float = 0.65           # share of cruise speed given up for a 90-degree turn ahead
+    turn_in_place_rad: float = 1.0        # heading error beyond which the expert turns on the spot
+    slow_clearance_m: float = 0.8         # closer to a wall than this: slow down
+    stop_clearance_m: float = 0.35
+    avoid_gain: float = 1.2               # rad/s per metre of left-right clearance difference
+    avoid_within_m: float = 0.75
+    accel_mps2: float = 0.8
+    decel_mps2: float = 1.2
+    angular_accel_radps2: float = 2.0
+    smoothing: float = 0.35               # first-order lag on commands (0: none), per step at 10 Hz
+    goal_tolerance_m: float = 0.6
+
+    @classmethod
+    def from_dict(cls, values: dict) -> ExpertConfig:
+        """Build from a config mapping whose keys were checked against the defaults."""
+        known = {f.name for f in fields(cls)}
+        return cls(**{k: float(v) for k, v in values.items() if k in known})
+
+
+class ExpertDriver:
+    """Follows a route polyline by pure pursuit; `command(...)` gives the clean (label) command."""
+
+    def __init__(self, route_xy: np.ndarray, clearance_at, config: ExpertConfig | None = None):
+        self.route = np.asarray(route_xy, float)
+        self.config = config or ExpertConfig()
+        self._clearance_at = clearance_at
+        steps = np.linalg.norm(np.diff(self.route, axis=0), axis=1)
+        self._s = np.concatenate([[0.0], np.cumsum(steps)])
+        self._headings = np.arctan2(*np.diff(self.route, axis=0).T[::-1])
+        self.progress_index = 0
+        self._command = (0.0, 0.0)
+
+    @property
+    def length_m(self) -> float:
+        """Route length."""
+        return float(self._s[-1])
+
+    @property
+    def progress_m(self) -> float:
+        """Arc length reached along the route."""
+        return float(self._s[self.progress_index])
+
+    def reset(self, progress_m: float = 0.0) -> None:
+        """Start again (after a teleport) from a point on the route, standing still."""
+        self.progress_index = int(np.searchsorted(self._s, progress_m))
+        self.progress_index = min(self.progress_index, len(self.route) - 1)
+        self._command = (0.0, 0.0)
+
+    def done(self, pose: Pose2D) -> bool:
+        """Whether the goal is reached."""
+        return bool(np.hypot(pose.x - self.route[-1, 0], pose.y - self.route[-1, 1]) < self.config.goal_tolerance_m)
+
+    def command(self, pose: Pose2D, dt: float) -> tuple[float, float]:
+        """The clean command for this pose: what a careful operator would do now."""
+        self._advance(pose)
+        wanted_v, wanted_w = self._pursuit(pose)
+        return self._smooth(wanted_v, wanted_w, dt)
+
+    def _advance(self, pose: Pose2D, window_m: float = 4.0) -> None:
+        """Move the progress index to the nearest route point within a window ahead (never backwards)."""
+        start = self.progress_index
+        stop = int(np.searchsorted(self._s, self._s[start] + window_m)) + 1
+        candidates = self.route[start:stop]
+        nearest = int(np.argmin(np.hypot(candidates[:, 0] - pose.x, candidates[:, 1] - pose.y)))
+        self.progress_index = start + nearest
+
+    def _point_at(self, s: float) -> np.ndarray:
+        """Route point at arc length s (clamped to the ends)."""
+        s = float(np.clip(s, 0.0, self._s[-1]))
+        return np.array([np.interp(s, self._s, self.route[:, 0]), np.interp(s, self._s, self.route[:, 1])])
+
+    def _pursuit(self, pose: Pose2D) -> tuple[float, float]:
+        """Pure pursuit steering and a speed limited by turns ahead, clearance and the goal."""
+        cfg = self.config
+        speed = abs(self._command[0])
+        lookahead = float(np.clip(cfg.lookahead_min_m + cfg.lookahead_gain_s * speed,
+                                  cfg.lookahead_min_m, cfg.lookahead_max_m))
+        target = self._point_at(self.progress_m + lookahead)
+        alpha = wrap_angle(math.atan2(target[1] - pose.y, target[0] - pose.x) - pose.yaw)
+        distance_left = max(self.length_m - self.progress_m, 0.0)
+        v = min(cfg.cruise_mps * self._turn_factor(), self._clearance_speed(pose),
+                math.sqrt(2.0 * cfg.decel_mps2 * 0.5 * max(distance_left - 0.2, 0.0)))
+        if abs(alpha) > cfg.turn_in_place_rad or self.done(pose):
+            v = 0.0
+        else:
+            v = max(v * math.cos(alpha) ** 2, cfg.min_mps) if distance_left > 0.3 else 0.0
+        curvature = 2.0 * math.sin(alpha) / lookahead
+        w = max(v, 0.4) * curvature + self._avoidance(pose)
+        if self.done(pose):
+            w = 0.0
+        return v, float(np.clip(w, -cfg.max_angular_radps, cfg.max_angular_radps))
+
+    def _turn_factor(self) -> float:
+        """1 on a straight, down to 1 - turn_slowdown before a right-angle turn."""
+        cfg = self.config
+        i0 = min(self.progress_index, len(self._headings) - 1)
+        i1 = min(int(np.searchsorted(self._s, self.progress_m + cfg.preview_m)), len(self._headings) - 1)
+        window = self._headings[i0:i1 + 1]
+        turn = float(np.abs(np.diff(np.unwrap(window))).sum()) if len(window) > 1 else 0.0
+        return 1.0 - cfg.turn_slowdown * min(turn / (math.pi / 2), 1.0)
+
+    def _body_points(self, pose: Pose2D, offsets: np.ndarray) -> np.ndarray:
+        """World coordinates of body-frame points."""
+        c, s = math.cos(pose.yaw), math.sin(pose.yaw)
+        return np.stack([pose.x + c * offsets[:, 0] - s * offsets[:, 1],
+                         pose.y + s * offsets[:, 0] + c * offsets[:, 1]], axis=1)
+
+    def _clearance_speed(self, pose: Pose2D) -> float:
+        """Slow down near walls and obstacles ahead."""
+        cfg = self.config
+        ahead = self._clearance_at(self._body_points(pose, np.array([[0.6, 0.0], [1.0, 0.0], [1.4, 0.0]])))
+        closest = float(ahead.min())
+        share = (closest - cfg.stop_clearance_m) / max(cfg.slow_clearance_m - cfg.stop_clearance_m, 1e-6)
+        return cfg.cruise_mps * float(np.clip(share, 0.3, 1.0))
+
+    def _avoidance(self, pose: Pose2D) -> float:
+        """Turn away from the nearer side wall when the body's front corners get close."""
+        cfg = self.config
+        left, right = self._clearance_at(self._body_points(pose, np.array([[0.5, 0.3], [0.5, -0.3]])))
+        if min(left, right) > cfg.avoid_within_m:
+            return 0.0
+        return cfg.avoid_gain * float(np.clip(left - right, -0.5, 0.5))
+
+    def _smooth(self, v: float, w: float, dt: float) -> tuple[float, float]:
+        """Acceleration limits and a short lag: a person's thumb on a joystick, not a step function."""
+        cfg = self.config
+        last_v, last_w = self._command
+        blend = 1.0 - cfg.smoothing ** (dt / 0.1)
+        v = last_v + blend * (v - last_v)
+        w = last_w + blend * (w - last_w)
+        dv_max = (cfg.accel_mps2 if v > last_v else cfg.decel_mps2) * dt
+        v = last_v + float(np.clip(v - last_v, -dv_max, dv_max))
+        w = last_w + float(np.clip(w - last_w, -cfg.angular_accel_radps2 * dt, cfg.angular_accel_radps2 * dt))
+        self._command = (v, w)
+        return v, w
+
+
+@dataclass(frozen=True)
+class DartConfig:
+    """Noise on the executed command: an Ornstein-Uhlenbeck wander plus rare strong swerves."""
+
+    angular_sigma_radps: float = 0.25
+    linear_sigma_mps: float = 0.08
+    correlation_s: float = 0.8
+    swerve_rate_per_s: float = 0.08
+    swerve_radps: float = 0.6
+    swerve_duration_s: float = 1.2
+
+
+class DartNoise:
+    """Perturbs the executed command; the label stays the expert's clean command."""
+
+    def __init__(self, config: DartConfig, rng: np.random.Generator, scale: float = 1.0):
+        self.config = config
+        self.rng = rng
+        self.scale = scale
+        self._state = np.zeros(2)
+        self._swerve_left_s = 0.0
+        self._swerve_radps = 0.0
+
+    def __call__(self, linear: float, angular: float, dt: float) -> tuple[float, float]:
+        """The perturbed command to execute."""
+        if self.scale <= 0.0:
+            return linear, angular
+        cfg = self.config
+        decay = math.exp(-dt / cfg.correlation_s)
+        sigma = np.array([cfg.linear_sigma_mps, cfg.angular_sigma_radps]) * self.scale
+        self._state = decay * self._state + math.sqrt(1.0 - decay ** 2) * sigma * self.rng.standard_normal(2)
+        if self._swerve_left_s <= 0.0 and self.rng.random() < cfg.swerve_rate_per_s * dt * self.scale:
+            self._swerve_left_s = cfg.swerve_duration_s
+            self._swerve_radps = cfg.swerve_radps * self.rng.choice([-1.0, 1.0])
+        swerve = self._swerve_radps if self._swerve_left_s > 0.0 else 0.0
+        self._swerve_left_s -= dt
+        return max(linear + self._state[0], 0.0), angular + self._state[1] + swerve

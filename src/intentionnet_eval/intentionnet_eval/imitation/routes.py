@@ -1,0 +1,191 @@
+"""Routes an operator would give: chained A* legs through random waypoints, kept off the walls, with turns.
+
+Legs are planned on the cells where a Spot has comfortable clearance, never double back at a
+waypoint and barely overlap earlier legs; the polyline is then relaxed towards corridor centres
+(an elastic band on the clearance field) so pure pursuit on it stays clear of corners.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+SAMPLE_SPACING_M = 0.25
+TURN_MIN_DEG = 40.0
+
+
+class RouteError(RuntimeError):
+    """No route with the asked-for length and turns could be found on a world."""
+
+
+@dataclass(frozen=True)
+class RoutePlan:
+    """A route on one world: the polyline in map metres, its length and how many turns it has."""
+
+    world: str
+    polyline: np.ndarray
+    length_m: float
+    turns: int
+
+    def to_json(self) -> dict:
+        """JSON-ready form for reports and episode metadata."""
+        return {'world': self.world, 'length_m': round(self.length_m, 2), 'turns': self.turns,
+                'polyline': np.round(self.polyline[::4], 2).tolist()}
+
+
+def clearance_m(grid) -> np.ndarray:
+    """Distance from each cell centre to the nearest blocked or unknown cell, in metres."""
+    from scipy.ndimage import distance_transform_edt
+
+    passable = np.pad(grid.free & ~grid.unknown, 1, constant_values=False)
+    return (distance_transform_edt(passable)[1:-1, 1:-1] - 0.5) * grid.resolution
+
+
+def resample(polyline: np.ndarray, spacing: float = SAMPLE_SPACING_M) -> np.ndarray:
+    """Points every `spacing` metres along a polyline (end point kept)."""
+    polyline = np.asarray(polyline, float)
+    steps = np.linalg.norm(np.diff(polyline, axis=0), axis=1)
+    keep = np.concatenate([[True], steps > 1e-9])
+    polyline, cumulative = polyline[keep], np.concatenate([[0.0], np.cumsum(steps[steps > 1e-9])])
+    if len(polyline) < 2:
+        return polyline
+    s = np.append(np.arange(0.0, cumulative[-1], spacing), cumulative[-1])
+    return np.stack([np.interp(s, cumulative, polyline[:, 0]), np.interp(s, cumulative, polyline[:, 1])], axis=1)
+
+
+def polyline_length(polyline: np.ndarray) -> float:
+    """Length in metres."""
+    return float(np.linalg.norm(np.diff(polyline, axis=0), axis=1).sum()) if len(polyline) > 1 else 0.0
+
+
+def count_turns(polyline: np.ndarray, tolerance_m: float = 0.6, min_deg: float = TURN_MIN_DEG) -> int:
+    """Corners of the Ramer-Douglas-Peucker simplified route that turn by more than min_deg."""
+    from skimage.measure import approximate_polygon
+
+    corners = approximate_polygon(np.asarray(polyline, float), tolerance_m)
+    if len(corners) < 3:
+        return 0
+    headings = np.arctan2(*np.diff(corners, axis=0).T[::-1])
+    change = np.abs((np.diff(headings) + math.pi) % (2 * math.pi) - math.pi)
+    return int((np.degrees(change) > min_deg).sum())
+
+
+class RouteSampler:
+    """Draws routes on one world; built once per world because the clearance field and graph are reused."""
+
+    def __init__(self, grid, min_clearance_m: float = 0.5):
+        from scipy.ndimage import label
+
+        from intentionnet_planner.search.grid_astar import GridPlanner
+
+        self.grid = grid
+        self.clearance = clearance_m(grid)
+        comfortable = self.clearance >= min_clearance_m
+        labels, count = label(comfortable, structure=np.ones((3, 3)))
+        if count == 0:
+            raise RouteError(f'{grid.map_id}: no cell has {min_clearance_m} m of clearance for a Spot')
+        largest = int(np.argmax(np.bincount(labels.ravel())[1:])) + 1
+        self.drivable = labels == largest
+        self._cells = np.argwhere(self.drivable & (self.clearance >= min_clearance_m + 0.2))
+        if len(self._cells) == 0:
+            self._cells = np.argwhere(self.drivable)
+        self._planner = GridPlanner(self.drivable)
+
+    def sample(self, rng: np.random.Generator, min_length_m: float, max_length_m: float,
+               min_turns: int = 0, tries: int = 40) -> RoutePlan:
+        """A route between the length bounds with at least min_turns turns; RouteError after `tries` draws."""
+        for _ in range(tries):
+            polyline = self._chain_legs(rng, min_length_m, max_length_m)
+            if polyline is None:
+                continue
+            polyline = self.relax(polyline)
+            length = polyline_length(polyline)
+            turns = count_turns(polyline)
+            if min_length_m <= length <= max_length_m and turns >= min_turns:
+                return RoutePlan(self.grid.map_id, polyline, length, turns)
+        raise RouteError(f'{self.grid.map_id}: no route of {min_length_m:.0f}-{max_length_m:.0f} m with '
+                         f'{min_turns}+ turns in {tries} tries (world too small or too open?)')
+
+    def _chain_legs(self, rng: np.random.Generator, min_length_m: float, max_length_m: float) -> np.ndarray | None:
+        """Chain A* legs from a random start until the route is long enough; None on a dead end."""
+        start = self._cells[rng.integers(len(self._cells))]
+        route = [self._to_metres(start[None])]
+        length = 0.0
+        target = rng.uniform(min_length_m, max_length_m)
+        while length < target:
+            leg = self._next_leg(rng, route, max_length_m - length)
+            if leg is None:
+                return None if length < min_length_m else np.concatenate(route)
+            route.append(leg[1:])
+            length += polyline_length(leg)
+        return np.concatenate(route)
+
+    def _next_leg(self, rng: np.random.Generator, route: list[np.ndarray], budget_m: float) -> np.ndarray | None:
+        """The first of several random candidate legs that neither doubles back nor retraces the route."""
+        here = route[-1][-1]
+        here_cell = self.grid.world_to_cell(*here)
+        candidates = self._cells[rng.choice(len(self._cells), size=min(12, len(self._cells)), replace=False)]
+        so_far = np.concatenate(route)
+        for cells in self._planner.paths_from(here_cell, [tuple(c) for c in candidates]):
+            if cells is None or len(cells) < 20:
+                continue
+            leg = self._to_metres(cells)
+            length = polyline_length(leg)
+            if length > budget_m or length < 6.0:
+                continue
+            if len(so_far) > 1 and (self._doubles_back(so_far, leg, self.grid.resolution)
+                                    or self._retraces(so_far, leg)):
+                continue
+            return leg
+        return None
+
+    def _to_metres(self, cells: np.ndarray) -> np.ndarray:
+        """Cell centres of (row, col) cells as (x, y) metres."""
+        res, (x0, y0) = self.grid.resolution, self.grid.origin
+        return np.stack([x0 + (cells[:, 1] + 0.5) * res, y0 + (cells[:, 0] + 0.5) * res], axis=1)
+
+    @staticmethod
+    def _doubles_back(so_far: np.ndarray, leg: np.ndarray, resolution: float, look_m: float = 3.0) -> bool:
+        """Whether the leg leaves the waypoint in roughly the direction the route arrived from."""
+        look = int(look_m / resolution)
+        arrive = so_far[-1] - so_far[max(0, len(so_far) - 1 - look)]
+        depart = leg[min(len(leg) - 1, look)] - leg[0]
+        norms = np.linalg.norm(arrive) * np.linalg.norm(depart)
+        return norms > 1e-9 and float(arrive @ depart) / norms < math.cos(math.radians(110))
+
+    @staticmethod
+    def _retraces(so_far: np.ndarray, leg: np.ndarray, radius_m: float = 1.0) -> bool:
+        """Whether more than a sixth of the leg runs over the route already driven."""
+        from scipy.spatial import cKDTree
+
+        distances, _ = cKDTree(so_far[:-30] if len(so_far) > 40 else so_far[:1]).query(leg[len(leg) // 10:])
+        return bool(np.mean(distances < radius_m) > 1 / 6)
+
+    def relax(self, polyline: np.ndarray, iterations: int = 60, wanted_clearance_m: float = 1.1) -> np.ndarray:
+        """Pull the route towards corridor centres and round its staircase corners (ends stay put)."""
+        from scipy.ndimage import map_coordinates
+
+        points = resample(polyline)
+        res, (x0, y0) = self.grid.resolution, self.grid.origin
+        grad_row, grad_col = np.gradient(np.minimum(self.clearance, wanted_clearance_m) / res)
+        for _ in range(iterations):
+            coords = np.stack([(points[:, 1] - y0) / res - 0.5, (points[:, 0] - x0) / res - 0.5])
+            push = np.stack([map_coordinates(grad_col, coords, order=1), map_coordinates(grad_row, coords, order=1)], 1)
+            smooth = np.zeros_like(points)
+            smooth[1:-1] = 0.5 * (points[:-2] + points[2:]) - points[1:-1]
+            step = 0.4 * smooth + 0.05 * push
+            step[[0, -1]] = 0.0
+            points = points + step
+        return resample(points)
+
+    def clearance_at(self, points: np.ndarray) -> np.ndarray:
+        """Clearance (m) at points, by nearest cell; zero off the grid."""
+        res, (x0, y0) = self.grid.resolution, self.grid.origin
+        rows = np.floor((points[:, 1] - y0) / res).astype(int)
+        cols = np.floor((points[:, 0] - x0) / res).astype(int)
+        inside = (rows >= 0) & (rows < self.clearance.shape[0]) & (cols >= 0) & (cols < self.clearance.shape[1])
+        out = np.zeros(len(points))
+        out[inside] = self.clearance[rows[inside], cols[inside]]
+        return out

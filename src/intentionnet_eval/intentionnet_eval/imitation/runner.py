@@ -1,0 +1,152 @@
+"""Episodes as jobs run in parallel worker processes (each keeps its last world, simulator and policy loaded)."""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+from collections.abc import Iterator
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from intentionnet_eval.imitation.worlds import WorldSource
+
+
+@dataclass(frozen=True)
+class Job:
+    """One episode to run: which world and route, who drives, where (if anywhere) to record."""
+
+    index: int
+    source: WorldSource
+    route_kind: str               # train | eval: which routes section of the config draws the route
+    seed: int                     # route, noise and appearance randomness
+    config: dict[str, Any]
+    driver: str = 'expert'
+    dart_scale: float = 1.0
+    expert_share: float = 0.0
+    localisation: str = 'truth'
+    out_dir: str | None = None
+    policy_path: str | None = None
+    fixed_appearance: bool = False   # evaluation: one look per world, so every controller sees the same
+
+
+_cache: dict[str, Any] = {}
+
+
+def _world_bundle(job: Job):
+    """The world, its route sampler and a simulator, reused while consecutive jobs share them."""
+    from intentionnet_eval.imitation.episode import make_sim
+    from intentionnet_eval.imitation.routes import RouteSampler
+    from intentionnet_eval.imitation.worlds import load_world
+
+    appearance = job.source.seed if job.fixed_appearance else job.seed * 100_003 + job.index
+    if _cache.get('world_key') != job.source:
+        world = load_world(job.source)
+        routes = job.config['routes']
+        clearance = routes['floorplan_min_clearance_m'] if job.source.map_yaml else routes['min_clearance_m']
+        _cache.update(world_key=job.source, world=world, sampler=RouteSampler(world.planning_grid, clearance),
+                      sim_key=None)
+    if _cache.get('sim_key') != (job.source, appearance):
+        if _cache.get('sim') is not None:
+            _cache['sim'].close()
+        _cache.update(sim=make_sim(_cache['world'], job.config['sim'], appearance), sim_key=(job.source, appearance))
+    return _cache['world'], _cache['sampler'], _cache['sim']
+
+
+def _policy(path: str | None):
+    """The policy of a checkpoint, loaded once per worker (reloaded when the file changes)."""
+    if path is None:
+        return None
+    key = (path, os.stat(path).st_mtime_ns)
+    if _cache.get('policy_key') != key:
+        from intentionnet_controller import load_policy
+
+        _cache.update(policy=load_policy(path), policy_key=key)
+    return _cache['policy']
+
+
+def route_settings(job: Job) -> dict[str, Any]:
+    """Length and turn bounds for the job's route (floor plans get their own evaluation bounds)."""
+    routes = job.config['routes']
+    if job.route_kind == 'eval' and job.source.map_yaml is not None:
+        return routes['eval_floorplan']
+    return routes[job.route_kind]
+
+
+def run_job(job: Job) -> dict[str, Any]:
+    """Run one episode; returns its JSON summary (with the bag path when recorded)."""
+    from intentionnet_eval.imitation.episode import Episode, EpisodeSettings, out_path
+    from intentionnet_eval.imitation.recording import EpisodeRecorder
+    from intentionnet_planner.intentions.tracker import IntentionTracker  # noqa: F401 - import order of the planner
+    from intentionnet_planner.search.config import PlannerConfig
+
+    world, sampler, sim = _world_bundle(job)
+    rng = np.random.default_rng([job.seed, job.index])
+    bounds = route_settings(job)
+    route = sampler.sample(rng, bounds['min_length_m'], bounds['max_length_m'], bounds['min_turns'])
+    cfg = job.config
+    settings = EpisodeSettings.from_config(cfg['episode'], cfg['expert'], cfg['dart'], driver=job.driver,
+                                           dart_scale=job.dart_scale, expert_share=job.expert_share,
+                                           localisation=job.localisation)
+    episode = Episode(world, sim, sampler, settings, PlannerConfig.from_mapping(cfg['planner'], 'planner'), rng)
+    recorder = None
+    if job.out_dir is not None:
+        recorder = EpisodeRecorder(out_path(Path(job.out_dir), job.index, world.name), settings.record_lpe)
+    try:
+        result = episode.run(route, _policy(job.policy_path), recorder)
+    except BaseException:
+        if recorder is not None:
+            recorder.abort()
+        raise
+    if recorder is not None:
+        result.bag = str(recorder.close())
+    return {**result.summary(), 'index': job.index, 'driver': job.driver, 'seed': job.seed}
+
+
+def _init_worker() -> None:
+    """One torch thread per worker: the processes share the cores."""
+    os.environ.setdefault('MUJOCO_GL', 'egl')
+    try:
+        import torch
+
+        torch.set_num_threads(1)
+    except ImportError:
+        pass
+
+
+def run_jobs(jobs: list[Job], workers: int, description: str, progress: bool = True) -> Iterator[dict[str, Any]]:
+    """Yield episode summaries as they finish (in-process for one worker), with a progress bar."""
+    from tqdm import tqdm
+
+    bar = tqdm(total=len(jobs), desc=description, unit='episode', disable=not progress)
+    try:
+        if workers <= 1 or len(jobs) <= 1:
+            _init_worker()
+            for job in jobs:
+                yield _advance(bar, run_job(job))
+            return
+        context = multiprocessing.get_context('spawn')
+        with context.Pool(min(workers, len(jobs)), initializer=_init_worker, maxtasksperchild=None) as pool:
+            for summary in pool.imap_unordered(run_job, _by_world(jobs), chunksize=1):
+                yield _advance(bar, summary)
+    finally:
+        bar.close()
+
+
+def _advance(bar, summary: dict[str, Any]) -> dict[str, Any]:
+    """Move the bar on, showing the distance driven so far."""
+    bar.update(1)
+    bar.set_postfix(world=summary['world'][:18], ok=summary['success'])
+    return summary
+
+
+def _by_world(jobs: list[Job]) -> list[Job]:
+    """Jobs of one world next to each other, so workers rebuild worlds rarely."""
+    return sorted(jobs, key=lambda job: (job.source.name, job.index))
+
+
+def with_output(jobs: list[Job], out_dir: Path) -> list[Job]:
+    """The same jobs, recording into out_dir."""
+    return [replace(job, out_dir=str(out_dir)) for job in jobs]

@@ -1,0 +1,328 @@
+"""Procedural training worlds and the fixed held-out set, as occupancy grids the simulator extrudes.
+
+A world is a lattice of corridor junctions (3- and 4-way where extra edges join the spanning
+tree) with features drawn per kind: rooms behind doors, open halls with pillars, outdoor
+footpaths at free angles with plazas, stairs landings (dead-end alcoves), and box obstacles.
+Training seeds and held-out seeds never overlap, so no held-out world is ever trained on.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+KINDS = ('corridors', 'offices', 'halls', 'footpaths', 'mixed')
+HELDOUT_SEED_BASE = 1_000_000
+HELDOUT_PROCEDURAL = tuple((kind, HELDOUT_SEED_BASE + i) for i, kind in enumerate(KINDS * 2))
+HELDOUT_FLOORPLANS = (
+    'willow_navigation_stage/willow-full-0.05.yaml',
+    'ipa_test_maps/office_a.yaml',
+    'ipa_test_maps/lab_ipa.yaml',
+)
+RESOLUTION_M = 0.1
+FURNITURE_KINDS = ('box', 'bin', 'chair', 'shelf')
+OBSTACLE_FOOTPRINTS = {'box': (0.6, 0.6), 'bin': (0.5, 0.5), 'chair': (0.5, 0.5), 'shelf': (1.2, 0.4),
+                       'table': (1.4, 0.8), 'pedestrian': (0.5, 0.5)}   # the simulator's default sizes
+
+
+class WorldError(ValueError):
+    """A world specification cannot be turned into worlds; the message says which part and why."""
+
+
+@dataclass(frozen=True)
+class WorldSource:
+    """Where a world comes from: a procedural kind and seed, or a map_server YAML floor plan."""
+
+    kind: str
+    seed: int = 0
+    map_yaml: Path | None = None
+
+    @property
+    def name(self) -> str:
+        """A stable, human-readable id used in bag names and reports."""
+        if self.map_yaml is not None:
+            return f'floorplan-{self.map_yaml.stem}'
+        return f'{self.kind}-{self.seed}'
+
+    @property
+    def heldout(self) -> bool:
+        """Held-out worlds are evaluation only: floor plans and seeds at or above HELDOUT_SEED_BASE."""
+        return self.map_yaml is not None or self.seed >= HELDOUT_SEED_BASE
+
+
+@dataclass
+class Layout:
+    """A drawn world before it becomes an OccupancyMap: free cells with row 0 at the bottom."""
+
+    free: np.ndarray
+    resolution: float = RESOLUTION_M
+    origin: tuple[float, float] = (0.0, 0.0)
+    junctions: list[tuple[float, float]] = field(default_factory=list)
+    obstacles: list[dict] = field(default_factory=list)   # scenario entries: furniture the simulator draws
+
+
+@dataclass(frozen=True)
+class _Style:
+    """How a kind of world is drawn (probabilities and sizes in metres)."""
+
+    spacing: tuple[float, float]
+    width: tuple[float, float]
+    jitter: float
+    extra_edges: float
+    room_p: float
+    hall_p: float
+    plaza_p: float
+    landing_p: float
+    boxes_per_100m: float
+
+
+_STYLES = {
+    'corridors': _Style((9, 14), (2.0, 3.0), 0.0, 0.35, 0.0, 0.0, 0.0, 0.25, 2.0),
+    'offices': _Style((10, 14), (2.0, 2.6), 0.0, 0.25, 0.6, 0.0, 0.0, 0.1, 2.0),
+    'halls': _Style((11, 15), (2.4, 3.0), 0.0, 0.3, 0.1, 0.4, 0.0, 0.1, 3.0),
+    'footpaths': _Style((10, 16), (2.0, 2.8), 3.0, 0.3, 0.0, 0.0, 0.35, 0.0, 2.0),
+    'mixed': _Style((9, 15), (2.0, 3.0), 1.5, 0.3, 0.3, 0.2, 0.15, 0.15, 2.5),
+}
+
+
+def parse_world_spec(spec: str) -> list[WorldSource]:
+    """`KIND:N[@SEED]`, `train:N[@SEED]` (kinds in turn), `heldout`, or a map YAML path, comma-separated."""
+    sources: list[WorldSource] = []
+    for item in (part.strip() for part in spec.split(',')):
+        if not item:
+            continue
+        if item == 'heldout':
+            sources.extend(heldout_worlds())
+        elif item.endswith(('.yaml', '.yml')):
+            path = Path(item)
+            if not path.is_file():
+                raise WorldError(f'world spec "{item}": map YAML not found')
+            sources.append(WorldSource('floorplan', 0, path.resolve()))
+        else:
+            sources.extend(_procedural_item(item))
+    if not sources:
+        raise WorldError(f'world spec "{spec}" names no worlds (try "train:20" or "heldout")')
+    return sources
+
+
+def _procedural_item(item: str) -> list[WorldSource]:
+    """Parse `KIND:N[@SEED]`; training items may not reach into the held-out seed range."""
+    kind, _, rest = item.partition(':')
+    count_text, _, seed_text = rest.partition('@')
+    if kind not in (*KINDS, 'train'):
+        raise WorldError(f'world spec item "{item}": unknown kind "{kind}" (known: train, heldout, {", ".join(KINDS)})')
+    try:
+        count = int(count_text or 1)
+        seed = int(seed_text or 0)
+    except ValueError as exc:
+        raise WorldError(f'world spec item "{item}": expected KIND:COUNT[@SEED] with integers') from exc
+    if count < 1 or seed < 0 or seed + count > HELDOUT_SEED_BASE:
+        raise WorldError(f'world spec item "{item}": count must be >= 1 and seeds in [0, {HELDOUT_SEED_BASE})')
+    kinds = KINDS if kind == 'train' else (kind,)
+    return [WorldSource(kinds[(seed + i) % len(kinds)], seed + i) for i in range(count)]
+
+
+def heldout_worlds(data_root: Path | None = None) -> list[WorldSource]:
+    """The fixed evaluation set: ten procedural worlds of every kind and three real floor plans."""
+    root = data_root or default_occupancy_root()
+    plans = [WorldSource('floorplan', 0, root / rel) for rel in HELDOUT_FLOORPLANS if (root / rel).is_file()]
+    return [WorldSource(kind, seed) for kind, seed in HELDOUT_PROCEDURAL] + plans
+
+
+def default_occupancy_root() -> Path:
+    """../shared/data/occupancy beside the repository (never copied into it)."""
+    return Path(__file__).resolve().parents[4].parent / 'shared' / 'data' / 'occupancy'
+
+
+def draw_world(kind: str, seed: int) -> Layout:
+    """Draw one procedural world; the same kind and seed always give the same grid."""
+    if kind not in _STYLES:
+        raise WorldError(f'unknown world kind "{kind}" (known: {", ".join(KINDS)})')
+    style = _STYLES[kind]
+    rng = np.random.default_rng(seed)
+    nodes, edges = _lattice(style, rng)
+    extent = nodes.max(axis=0) + 8.0
+    shape = (int(math.ceil(extent[1] / RESOLUTION_M)), int(math.ceil(extent[0] / RESOLUTION_M)))
+    free = np.zeros(shape, np.uint8)
+    for a, b in edges:
+        _carve_segment(free, nodes[a], nodes[b], rng.uniform(*style.width))
+    degree = np.bincount(np.array(edges).ravel(), minlength=len(nodes))
+    for index, point in enumerate(nodes):
+        _decorate_node(free, point, degree[index], style, rng)
+    _add_rooms(free, nodes, edges, style, rng)
+    free[[0, -1], :] = 0
+    free[:, [0, -1]] = 0
+    walls = free.astype(bool)
+    obstacles = _place_furniture(free, style, rng)
+    junctions = [tuple(map(float, nodes[i])) for i in range(len(nodes)) if degree[i] >= 3]
+    return Layout(walls, RESOLUTION_M, (0.0, 0.0), junctions, obstacles)
+
+
+def _lattice(style: _Style, rng: np.random.Generator) -> tuple[np.ndarray, list[tuple[int, int]]]:
+    """Junction positions on a jittered lattice and edges: a random spanning tree plus extra loops."""
+    cols, rows = int(rng.integers(3, 6)), int(rng.integers(3, 6))
+    spacing = rng.uniform(*style.spacing, size=2)
+    grid = np.stack(np.meshgrid(np.arange(cols), np.arange(rows), indexing='xy'), -1).reshape(-1, 2)
+    nodes = 5.0 + grid * spacing + rng.uniform(-style.jitter, style.jitter, grid.shape)
+    neighbours = [(i, j) for i in range(len(grid)) for j in range(i + 1, len(grid))
+                  if np.abs(grid[i] - grid[j]).sum() == 1]
+    order = rng.permutation(len(neighbours))
+    parent = list(range(len(grid)))
+
+    def root(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    edges = []
+    for k in order:
+        a, b = neighbours[k]
+        if root(a) != root(b):
+            parent[root(a)] = root(b)
+            edges.append((a, b))
+        elif rng.random() < style.extra_edges:
+            edges.append((a, b))
+    return np.maximum(nodes, 5.0), edges
+
+
+def _cell(point: np.ndarray) -> tuple[int, int]:
+    """OpenCV (col, row) of a point in metres (row 0 at the bottom, as the OccupancyMap has it)."""
+    return int(round(point[0] / RESOLUTION_M)), int(round(point[1] / RESOLUTION_M))
+
+
+def _carve_segment(free: np.ndarray, a: np.ndarray, b: np.ndarray, width: float) -> None:
+    """A corridor or footpath of the given width between two junctions."""
+    cv2.line(free, _cell(a), _cell(b), 1, thickness=max(1, int(round(width / RESOLUTION_M))), lineType=cv2.LINE_8)
+
+
+def _carve_rect(free: np.ndarray, centre: np.ndarray, half: np.ndarray, value: int = 1) -> None:
+    """An axis-aligned rectangle of free (or occupied) space."""
+    cv2.rectangle(free, _cell(centre - half), _cell(centre + half), value, thickness=-1)
+
+
+def _decorate_node(free: np.ndarray, point: np.ndarray, degree: int, style: _Style, rng: np.random.Generator) -> None:
+    """Open halls with pillars, outdoor plazas, or a stairs landing at a junction."""
+    draw = rng.random()
+    if draw < style.hall_p:
+        half = rng.uniform(3.5, 5.5, size=2)
+        _carve_rect(free, point, half)
+        for pillar in _pillar_grid(point, half, rng):
+            _carve_rect(free, pillar, np.array([0.25, 0.25]), 0)
+    elif draw < style.hall_p + style.plaza_p:
+        cv2.circle(free, _cell(point), int(rng.uniform(2.5, 4.5) / RESOLUTION_M), 1, thickness=-1)
+    elif degree <= 2 and draw < style.hall_p + style.plaza_p + style.landing_p:
+        direction = rng.choice([-1.0, 1.0]) * np.array([1.0, 0.0] if rng.random() < 0.5 else [0.0, 1.0])
+        _carve_rect(free, point + direction * 2.2, np.array([1.6, 1.6]))
+
+
+def _pillar_grid(centre: np.ndarray, half: np.ndarray, rng: np.random.Generator) -> list[np.ndarray]:
+    """Pillars in a hall, spaced so a Spot passes between any two."""
+    pitch = rng.uniform(3.0, 4.0)
+    xs = np.arange(-half[0] + pitch, half[0] - 1.0, pitch)
+    ys = np.arange(-half[1] + pitch, half[1] - 1.0, pitch)
+    return [centre + np.array([x, y]) for x in xs for y in ys if abs(x) > 1.6 or abs(y) > 1.6]
+
+
+def _add_rooms(free: np.ndarray, nodes: np.ndarray, edges: list[tuple[int, int]], style: _Style,
+               rng: np.random.Generator) -> None:
+    """Rooms beside corridors, each reached through one door about a metre wide."""
+    for a, b in edges:
+        if rng.random() >= style.room_p:
+            continue
+        along = nodes[b] - nodes[a]
+        length = float(np.linalg.norm(along))
+        if length < 8.0:
+            continue
+        unit = along / length
+        normal = np.array([-unit[1], unit[0]]) * rng.choice([-1.0, 1.0])
+        mid = nodes[a] + along * rng.uniform(0.4, 0.6)
+        depth, span = rng.uniform(3.0, 4.5), min(rng.uniform(3.5, 5.5), length - 4.0)
+        wall = 1.5 + 0.3
+        room_centre = mid + normal * (wall + depth / 2)
+        corners = [room_centre + su * unit * span / 2 + sn * normal * depth / 2 for su in (-1, 1) for sn in (-1, 1)]
+        box = np.array(corners)
+        if box.min() < 1.0 or box[:, 0].max() >= free.shape[1] * RESOLUTION_M - 1 or \
+                box[:, 1].max() >= free.shape[0] * RESOLUTION_M - 1:
+            continue
+        polygon = np.array([_cell(c) for c in box[[0, 1, 3, 2]]], np.int32)
+        cv2.fillPoly(free, [polygon], 1)
+        door_width = rng.uniform(1.1, 1.4)
+        _carve_segment(free, mid, mid + normal * (wall + 0.3), door_width)
+
+
+def _place_furniture(free: np.ndarray, style: _Style, rng: np.random.Generator) -> list[dict]:
+    """Boxes, bins, chairs and shelves against walls, kept only where the world stays passable for a Spot."""
+    clearance = cv2.distanceTransform(free, cv2.DIST_L2, 5) * RESOLUTION_M
+    free_length_m = free.sum() * RESOLUTION_M ** 2 / 2.5
+    wanted = rng.poisson(style.boxes_per_100m * free_length_m / 100.0)
+    candidates = np.argwhere((clearance > 0.35) & (clearance < 0.6))
+    pieces = _passable_pieces(free)
+    placed: list[dict] = []
+    for _ in range(min(wanted, len(candidates))):
+        row, col = candidates[rng.integers(len(candidates))]
+        kind = str(rng.choice(FURNITURE_KINDS))
+        item = {'kind': kind, 'position': [round(col * RESOLUTION_M, 2), round(row * RESOLUTION_M, 2)],
+                'yaw': round(float(rng.uniform(-math.pi, math.pi)), 3),
+                'colour': [round(float(c), 2) for c in rng.uniform(0.15, 0.9, 3)]}
+        trial = free.copy()
+        rasterise_obstacles(trial, [item])
+        if _passable_pieces(trial) == pieces:
+            free[:] = trial
+            placed.append({**item, 'name': f'{kind}_{len(placed)}'})
+    return placed
+
+
+def rasterise_obstacles(free: np.ndarray, obstacles: list[dict], resolution: float = RESOLUTION_M,
+                        origin: tuple[float, float] = (0.0, 0.0)) -> None:
+    """Mark scenario obstacles' footprints (with a 5 cm margin) as blocked cells, in place."""
+    for item in obstacles:
+        length, width = OBSTACLE_FOOTPRINTS[item['kind']]
+        centre = ((item['position'][0] - origin[0]) / resolution, (item['position'][1] - origin[1]) / resolution)
+        size = ((length + 0.1) / resolution, (width + 0.1) / resolution)
+        corners = cv2.boxPoints((centre, size, math.degrees(item.get('yaw', 0.0))))
+        cv2.fillPoly(free, [np.round(corners).astype(np.int32)], 0)
+
+
+def _passable_pieces(free: np.ndarray) -> int:
+    """How many separate regions a Spot (0.6 m clearance) can drive in."""
+    clearance = cv2.distanceTransform(free, cv2.DIST_L2, 5) * RESOLUTION_M
+    count, _ = cv2.connectedComponents((clearance > 0.6).astype(np.uint8))
+    return count
+
+
+@dataclass
+class World:
+    """A world ready to simulate: walls for the simulator, furniture as a scenario, and the grid the expert plans on."""
+
+    source: WorldSource
+    grid: object            # OccupancyMap of the walls (what SimWorld.from_grid extrudes)
+    planning_grid: object   # the same with the furniture's footprints blocked
+    scenario: dict
+
+    @property
+    def name(self) -> str:
+        """The world's id (also its simulator layer name)."""
+        return self.source.name
+
+
+def load_world(source: WorldSource, robot_radius: float = 0.35) -> World:
+    """Build a world source: procedural grids drawn on the fly, floor plans loaded from their YAML."""
+    from intentionnet_planner.maplite import OccupancyMap, load_map_yaml
+
+    if source.map_yaml is not None:
+        grid = load_map_yaml(source.map_yaml, robot_radius=robot_radius, map_id=source.name)
+        return World(source, grid, grid, {})
+    layout = draw_world(source.kind, source.seed)
+    unknown = np.zeros_like(layout.free)
+    grid = OccupancyMap(map_id=source.name, resolution=layout.resolution, origin=layout.origin,
+                        free=layout.free, unknown=unknown, robot_radius=robot_radius)
+    blocked = layout.free.astype(np.uint8)
+    rasterise_obstacles(blocked, layout.obstacles, layout.resolution, layout.origin)
+    planning = OccupancyMap(map_id=source.name, resolution=layout.resolution, origin=layout.origin,
+                            free=blocked.astype(bool), unknown=unknown, robot_radius=robot_radius)
+    return World(source, grid, planning, {'obstacles': layout.obstacles})

@@ -141,7 +141,7 @@ class Localiser:
 
     # -- inputs -----------------------------------------------------------------------------
     def anchor(self, layer: str, pose: Pose2D, std_m: float, exit_id: str | None = None) -> None:
-        """Place the robot at `pose` in `layer` (initial pose or an Exit); takes effect with the next odometry."""
+        """Place the robot at `pose` in `layer` (initial pose or an Exit); before any odometry it waits for one."""
         if not layer:
             raise ValueError('anchor: the layer must be a non-empty string')
         self._pending = _PendingAnchor(layer, pose, std_m)

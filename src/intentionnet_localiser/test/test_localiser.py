@@ -87,6 +87,22 @@ def test_heading_offset_is_learnt_from_the_gps_track():
     assert localiser.heading_offset == pytest.approx(0.6, abs=0.05)
 
 
+def test_an_unknown_initial_place_outdoors_is_set_by_the_first_good_fixes():
+    localiser = Localiser()
+    walk = Walk(localiser, Pose2D(0.0, 0.0, 0.0), seed=6)
+    walk.step(0.0, 0.0)
+    localiser.anchor('utm', Pose2D(*utm(-3000.0, 800.0), 0.0), std_m=math.inf)  # a guess kilometres off
+    grades = []
+    while len(grades) < localiser.config.gps_enter_count - 1:
+        grades += walk.walk(0.5)
+    assert localiser.mode == ODOMETRY_MODE and walk.error() > 1000.0
+    while len(grades) < localiser.config.gps_enter_count:
+        grades += walk.walk(0.5)
+    assert grades == [GOOD] * localiser.config.gps_enter_count
+    assert localiser.mode == GPS_MODE and walk.error() < 2.0
+    assert localiser.position_std_m == pytest.approx(walk.gps_std)
+
+
 def test_a_multipath_jump_is_rejected_and_moves_nothing():
     walk = outdoor_walk(seed=2)
     walk.walk(5.0)

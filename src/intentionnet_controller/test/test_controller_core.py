@@ -1,0 +1,62 @@
+"""The node's logic without ROS: approximate sync, watchdog reasons, stride, non-finite outputs."""
+
+from __future__ import annotations
+
+import math
+
+from intentionnet_controller.controller_core import ControllerCore
+from intentionnet_controller.sync import ApproximateSync
+
+
+class FakePolicy:
+    """Returns queued outputs and counts resets."""
+
+    intention_kind = 'dlm'
+
+    def __init__(self, outputs):
+        self.outputs, self.resets, self.calls = list(outputs), 0, 0
+
+    def step(self, images, intention):
+        self.calls += 1
+        return self.outputs.pop(0)
+
+    def reset(self):
+        self.resets += 1
+
+
+def test_sync_pairs_nearest_within_slop_and_never_reuses():
+    sync = ApproximateSync(['l', 'c', 'r'], slop_s=0.02)
+    assert sync.add('l', 1.000, 'l1') is None
+    assert sync.add('c', 1.005, 'c1') is None
+    stamp, items = sync.add('r', 1.010, 'r1')
+    assert items == {'l': 'l1', 'c': 'c1', 'r': 'r1'} and stamp == 1.010
+    assert sync.add('l', 1.100, 'l2') is None
+    assert sync.add('c', 1.150, 'c2') is None  # 50 ms from l2: too far apart
+    assert sync.add('r', 1.101, 'r2') is None  # c2 too far
+    assert sync.add('c', 1.102, 'c3')[1] == {'l': 'l2', 'c': 'c3', 'r': 'r2'}
+
+
+def test_core_reasons_for_zero_commands():
+    policy = FakePolicy([(0.5, 0.1), (math.nan, 0.0), (0.4, 0.0)])
+    core = ControllerCore(policy, camera_timeout_s=0.5, intention_timeout_s=1.0)
+    assert core.on_frame((), now=0.0).reason == 'no intention yet'
+    core.on_intention('forward', now=0.0)
+    command = core.on_frame((), now=0.1)
+    assert (command.linear, command.angular, command.reason) == (0.5, 0.1, '')
+    assert core.on_frame((), now=0.2).reason == 'non-finite output' and policy.resets == 1
+    assert core.on_frame((), now=2.0).reason == 'intention stale'
+    core.on_intention('stop', now=2.0)
+    assert core.on_frame((), now=2.1).reason == 'stop'
+    assert core.watchdog(now=2.2) is None
+    command = core.watchdog(now=3.0)
+    assert command.reason == 'cameras stale' and command.linear == 0.0
+    state, values = core.status()
+    assert state == 'cameras stale' and values['zero_stop'] == 1 and values['zero_non-finite_output'] == 1
+
+
+def test_core_runs_the_network_on_every_stride_frame_only():
+    policy = FakePolicy([(0.1, 0.0), (0.2, 0.0)])
+    core = ControllerCore(policy, camera_timeout_s=0.5, intention_timeout_s=0.0, frame_stride=3)
+    core.on_intention('left', now=0.0)
+    linears = [core.on_frame((), now=0.1 * i).linear for i in range(4)]
+    assert linears == [0.1, 0.1, 0.1, 0.2] and policy.calls == 2

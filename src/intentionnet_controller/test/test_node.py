@@ -1,0 +1,107 @@
+"""controller_node over real topics: commands at the camera rate, zero on stale cameras and on `stop`."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import Twist
+from rclpy.qos import QoSProfile, qos_profile_sensor_data
+from sensor_msgs.msg import Image
+from std_msgs.msg import String
+
+from intentionnet_common.status import status_values
+from intentionnet_common.testing import node_processes, wait_for
+from intentionnet_controller.synthetic import scene
+
+ROOT = Path(__file__).resolve().parents[3]
+NODE = ROOT / 'install' / 'intentionnet_controller' / 'lib' / 'intentionnet_controller' / 'controller_node'
+
+
+@pytest.fixture
+def ros():
+    rclpy.init()
+    node = rclpy.create_node('controller_test')
+    yield node
+    node.destroy_node()
+    rclpy.shutdown()
+
+
+def image(stamp_ns: int, camera: int) -> Image:
+    msg = Image()
+    msg.header.stamp.sec, msg.header.stamp.nanosec = stamp_ns // 10**9, stamp_ns % 10**9
+    pixels = scene(0.3, camera, 40, 0)
+    msg.height, msg.width, msg.encoding, msg.step = 40, 40, 'rgb8', 120
+    msg.data = pixels.tobytes()
+    return msg
+
+
+def test_node_commands_and_watchdog(ros, checkpoint):
+    received, status = [], {}
+    ros.create_subscription(Twist, 'cmd_vel', received.append, QoSProfile(depth=50))
+    ros.create_subscription(DiagnosticArray, 'controller/status',
+                            lambda m: status.update(status_values(m)), QoSProfile(depth=10))
+    cameras = [ros.create_publisher(Image, f'camera/{c}/image_raw', qos_profile_sensor_data)
+               for c in ('left', 'center', 'right')]
+    intention = ros.create_publisher(String, 'intention/dlm', QoSProfile(depth=10))
+    spin = lambda: rclpy.spin_once(ros, timeout_sec=0.02)  # noqa: E731
+
+    last_frame = [0.0]
+
+    def drive(word: str):
+        """A poll function: spin, and publish the intention and a camera set every 0.1 s."""
+        def poll() -> None:
+            if time.monotonic() - last_frame[0] >= 0.1:
+                last_frame[0] = time.monotonic()
+                intention.publish(String(data=word))
+                stamp = time.time_ns()
+                for camera, pub in enumerate(cameras):
+                    pub.publish(image(stamp, camera))
+            spin()
+        return poll
+
+    command = [str(NODE), '--ros-args', '-p', f'checkpoint:={checkpoint}', '-p', 'camera_timeout_s:=0.4',
+               '-p', 'intention_timeout_s:=0.0', '-p', 'status_rate_hz:=5.0']
+    with node_processes(command):
+        wait_for(lambda: all(p.get_subscription_count() > 0 for p in [*cameras, intention])
+                 and ros.count_publishers('cmd_vel') > 0, 60.0, 'controller_node to start', spin)
+        wait_for(lambda: 'state' in status, 10.0, 'a status message', spin)
+        wait_for(lambda: status.get('state') == 'driving' and int(status['steps']) > 3, 20.0, 'driving',
+                 drive('forward'))
+        moving = [m for m in received if m.linear.x != 0.0 or m.angular.z != 0.0]
+        assert moving and all(np.isfinite([m.linear.x, m.angular.z]).all() for m in moving)
+        received.clear()
+        wait_for(lambda: status.get('state') == 'cameras stale', 5.0, 'stale cameras reported', spin)
+        wait_for(lambda: len(received) >= 3 and all(m.linear.x == 0.0 and m.angular.z == 0.0 for m in received[-3:]),
+                 5.0, 'zero commands while the cameras are stale', spin)
+        wait_for(lambda: status.get('state') == 'stop', 5.0, 'stop reported', drive('stop'))
+        assert received[-1].linear.x == 0.0 and received[-1].angular.z == 0.0
+
+
+def test_play_republishes_a_bag_on_its_topics(ros, bag):
+    received = []
+    ros.create_subscription(Twist, 'cmd_vel', received.append, QoSProfile(depth=200))
+    env = {**os.environ}
+    player = subprocess.Popen([sys.executable, '-m', 'intentionnet_bringup.cli', 'play', str(bag), '--rate', '4',
+                               '--delay', '3', '--topics', 'cmd_vel', 'intention/dlm'], env=env,
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        wait_for(lambda: player.poll() is not None, 60.0, 'play to finish',
+                 lambda: rclpy.spin_once(ros, timeout_sec=0.05))
+        for _ in range(20):
+            rclpy.spin_once(ros, timeout_sec=0.02)
+    finally:
+        if player.poll() is None:
+            player.kill()
+        output = player.communicate()[0]
+    assert player.returncode == 0, output
+    assert 'published 270 messages' in output  # 135 commands and 135 intentions
+    assert len(received) > 100
+    assert {round(m.linear.x, 3) for m in received} <= {0.6, 0.3}

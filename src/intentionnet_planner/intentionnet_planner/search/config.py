@@ -62,17 +62,17 @@ _POSITIVE = {'rdp_tolerance_m', 'turn_threshold_deg', 'progress_window_m', 'off_
              'off_route_distance_gps_m', 'off_route_updates', 'exit_reach_m'}
 
 FIELD_HELP = {
-    'rdp_tolerance_m': 'Ramer-Douglas-Peucker tolerance applied to every path before intentions are read off it',
+    'rdp_tolerance_m': 'Ramer-Douglas-Peucker tolerance of every path before intentions are read off it',
     'turn_threshold_deg': 'heading change at a control point beyond which the intention is left / right',
     'min_influence_radius_m': 'smallest radius around a control point in which its turn intention holds (paper: 5)',
     'turn_merge_m': 'bends closer than this along the path add up into one turn (A* cuts corners in two)',
-    'end_trim_m': 'bends this close to the start, an Exit or the goal are ignored (a doorway a step aside)',
+    'end_trim_m': 'bends this close to a leg end (start, Exit, goal) are ignored: a doorway a step aside',
     'turn_lookahead_m': 'a turn is issued this far before its influence radius begins',
     'goal_radius_m': 'stop is issued within this distance of the goal along the route',
-    'snap_distance_m': 'an end or Exit inside an obstacle moves to free space within this distance, else is rejected',
+    'snap_distance_m': 'an end inside an obstacle moves to free space within this distance, else is rejected',
     'gps_access_max_m': 'a gps: place farther than this from the walking graph is rejected',
     'exit_reach_m': 'an Exit counts as passed within this distance of it along the route',
-    'progress_window_m': 'progress is searched this far ahead of the last one, so a parallel path cannot capture it',
+    'progress_window_m': 'progress is searched this far ahead only, so a parallel path cannot capture it',
     'off_route_distance_m': 'farther than this from the route on a floor plan counts as off route',
     'off_route_distance_gps_m': 'farther than this from the route on the GPS layer counts as off route',
     'off_route_updates': 'this many off-route poses in a row ask for a replan',

@@ -36,8 +36,8 @@ class RoutePlanner:
 
     def plan(self, start, goal) -> Route:
         """Shortest route from start to goal (Places); PlanningError / NoPathError say why there is none."""
-        self._check_place(start, 'start')
-        self._check_place(goal, 'goal')
+        self.check_place(start, 'start')
+        self.check_place(goal, 'goal')
         extra: dict[tuple[Any, Any], np.ndarray] = {}
         try:
             self._attach(START, start, extra, reverse=False)
@@ -53,7 +53,7 @@ class RoutePlanner:
             self.graph.remove_nodes_from([START, GOAL])
         return assemble_route(segments, self.config)
 
-    def _check_place(self, place, what: str) -> None:
+    def check_place(self, place, what: str) -> None:
         """The place's layer exists on this site."""
         if place.layer == UTM:
             if self.site.gps_layer is None:

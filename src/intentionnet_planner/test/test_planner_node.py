@@ -1,0 +1,116 @@
+"""planner_node over real topics: a goal is answered with a path and intentions; Exit crossings; status."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Path as PathMsg
+from rclpy.qos import DurabilityPolicy, QoSProfile, qos_profile_sensor_data
+from sensor_msgs.msg import Image
+from std_msgs.msg import String
+
+from intentionnet_common import status
+from intentionnet_common.geometry import quaternion_from_yaw
+from intentionnet_common.testing import node_processes, wait_for
+
+ROOT = Path(__file__).resolve().parents[3]
+NODE = Path(__file__).resolve().parents[1] / 'intentionnet_planner' / 'planner_node.py'
+CONFIG = ROOT / 'config' / 'planner.yaml'
+DEMO = ROOT / 'maps' / 'demo_campus'
+
+
+class Probe:
+    """The test's side: publishes poses and a goal, records what the planner says."""
+
+    def __init__(self) -> None:
+        self.node = rclpy.create_node('planner_probe')
+        self.pose_pub = self.node.create_publisher(PoseStamped, 'localisation/pose', 10)
+        self.goal_pub = self.node.create_publisher(PoseStamped, 'goal', 10)
+        self.words: list[str] = []
+        self.crossings: list[dict] = []
+        self.paths: list[PathMsg] = []
+        self.images: list[Image] = []
+        self.statuses: list[DiagnosticArray] = []
+        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.node.create_subscription(String, 'intention/dlm', lambda m: self.words.append(m.data), 50)
+        self.node.create_subscription(String, 'plan/exit_crossed', lambda m: self.crossings.append(json.loads(m.data)),
+                                      10)
+        self.node.create_subscription(PathMsg, 'plan/path', self.paths.append, latched)
+        self.node.create_subscription(Image, 'intention/lpe', self.images.append, qos_profile_sensor_data)
+        self.node.create_subscription(DiagnosticArray, 'planner/status', self.statuses.append, 10)
+
+    def spin(self) -> None:
+        """Deliver what has arrived."""
+        for _ in range(5):
+            rclpy.spin_once(self.node, timeout_sec=0.004)
+
+    def pose(self, layer: str, x: float, y: float, yaw: float = 0.0, kind: str = 'pose') -> None:
+        """Publish a localisation pose (or a goal) on a layer."""
+        msg = PoseStamped()
+        msg.header.frame_id = layer
+        msg.pose.position.x, msg.pose.position.y = float(x), float(y)
+        o = msg.pose.orientation
+        o.x, o.y, o.z, o.w = quaternion_from_yaw(yaw)
+        (self.pose_pub if kind == 'pose' else self.goal_pub).publish(msg)
+
+    def walk(self, layer: str, start: tuple[float, float], end: tuple[float, float], step: float = 0.5) -> None:
+        """Poses every `step` metres from start to end, ~20 per second, words recorded meanwhile."""
+        start_xy, end_xy = np.array(start, float), np.array(end, float)
+        count = max(int(np.linalg.norm(end_xy - start_xy) / step), 1)
+        yaw = float(np.arctan2(*(end_xy - start_xy)[::-1]))
+        for x, y in np.linspace(start_xy, end_xy, count + 1):
+            self.pose(layer, x, y, yaw)
+            deadline = self.node.get_clock().now().nanoseconds + 50_000_000
+            while self.node.get_clock().now().nanoseconds < deadline:
+                self.spin()
+
+    def status_values(self) -> dict[str, str]:
+        return status.status_values(self.statuses[-1]) if self.statuses else {}
+
+
+def test_planner_answers_a_goal_with_intentions_and_announces_exit_crossings():
+    rclpy.init()
+    probe = Probe()
+    command = [sys.executable, str(NODE), '--ros-args', '--params-file', str(CONFIG), '-p', f'site:={DEMO}']
+    try:
+        with node_processes(command) as (planner,):
+            wait_for(lambda: probe.pose_pub.get_subscription_count() > 0 and probe.goal_pub.get_subscription_count() > 0
+                     and probe.words, 60.0, 'the planner to subscribe and speak', poll=probe.spin)
+            assert set(probe.words) == {'stop'}  # no goal yet
+            probe.pose('lab_l2', 20.0, 19.5, np.pi)
+            probe.pose('lab_l1', 29.25, 30.0, kind='goal')
+            wait_for(lambda: probe.paths, 20.0, 'plan/path', poll=probe.spin)
+            frames = [pose.header.frame_id for pose in probe.paths[-1].poses]
+            assert list(dict.fromkeys(frames)) == ['lab_l2', 'lab_l1']
+            probe.words.clear()
+            probe.walk('lab_l2', (20.0, 19.5), (5.0, 19.5))
+            wait_for(lambda: probe.crossings, 10.0, 'plan/exit_crossed', poll=probe.spin)
+            crossing = probe.crossings[0]
+            assert crossing['exit'] == 'lab_l1_stairs_w' and crossing['layer'] == 'lab_l1'
+            assert abs(crossing['x'] - 5.0) < 0.5 and abs(crossing['y'] - 19.5) < 0.5
+            assert abs(abs(crossing['yaw']) - np.pi) < 0.1  # same heading: both floors share the Lab's frame
+            assert 'forward' in probe.words and 'left' not in probe.words
+            probe.walk('lab_l1', (5.0, 19.5), (24.0, 19.5))
+            wait_for(lambda: probe.words and probe.words[-1] == 'left', 5.0, 'the left turn ahead', poll=probe.spin)
+            probe.walk('lab_l1', (28.0, 19.8), (29.2, 29.6), step=0.4)
+            wait_for(lambda: probe.words and probe.words[-1] == 'stop', 5.0, 'stop at the goal', poll=probe.spin)
+            wait_for(lambda: probe.images and float(probe.status_values().get('distance_left_m') or 1e9) < 1.5, 10.0,
+                     'an LPE image and a status at the goal', poll=probe.spin)
+            image = probe.images[-1]
+            assert (image.width, image.height, image.encoding, len(image.data)) == (112, 112, 'rgb8', 112 * 112 * 3)
+            pixels = np.frombuffer(bytes(image.data), np.uint8).reshape(112, 112, 3).astype(int)
+            red_rows = np.nonzero((pixels[..., 0] > 200) & (pixels[..., 1] < 80) & (pixels[..., 2] < 80))[0]
+            assert red_rows.size > 20 and red_rows.min() >= 50  # the walked path trails behind (below) the robot
+            values = probe.status_values()
+            assert values['active_layer'] == 'lab_l1' and values['exit_crossed'] == 'lab_l1_stairs_w'
+            assert values['intention'] == 'stop' and values['replans'] == '1'
+            assert planner.stop() == 0
+    finally:
+        probe.node.destroy_node()
+        rclpy.shutdown()

@@ -16,7 +16,7 @@ from pathlib import Path
 from pyproj import Transformer
 
 from intentionnet_common.geometry import Pose2D
-from intentionnet_localiser.bag_odometry import read_poses
+from intentionnet_localiser.bag_reader import read_poses
 from intentionnet_localiser.gps import GpsFix
 from intentionnet_localiser.localiser import Localiser
 

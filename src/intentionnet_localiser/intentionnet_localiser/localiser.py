@@ -15,7 +15,15 @@ import math
 from dataclasses import dataclass, field
 
 from intentionnet_common.geometry import Pose2D, wrap_angle
-from intentionnet_localiser.gps import GOOD, DeniedZone, FixGate, GpsFix, UtmProjector
+from intentionnet_localiser.gps import (
+    GOOD,
+    DeniedZone,
+    FixGate,
+    GpsFix,
+    UtmProjector,
+    denied_zones_from_site,
+    parse_denied_zones,
+)
 from intentionnet_localiser.heading import HeadingOffsetEstimator
 
 UTM_LAYER = 'utm'
@@ -41,6 +49,16 @@ class LocaliserConfig:
     max_correction_m: float = 3.0
     odometry_reset_slack_m: float = 0.5
     denied_zones: tuple[DeniedZone, ...] = ()
+
+
+def config_from_parameters(values: dict) -> LocaliserConfig:
+    """The configuration from the node's parameter values (denied zones from the text and the site bundle)."""
+    zones = parse_denied_zones(values['gps_denied_zones'])
+    if values['site_bundle']:
+        projector = UtmProjector(values['utm_epsg'])
+        zones += denied_zones_from_site(values['site_bundle'], projector, values['building_radius_m'])
+    fields = {name: values[name] for name in LocaliserConfig.__dataclass_fields__ if name in values}
+    return LocaliserConfig(**fields, denied_zones=tuple(zones))
 
 
 @dataclass(frozen=True)

@@ -17,8 +17,8 @@ from intentionnet_common import status
 from intentionnet_common.geometry import Pose2D, quaternion_from_yaw, yaw_from_quaternion
 from intentionnet_common.lifecycle import run_node
 from intentionnet_common.params import Param, declare
-from intentionnet_localiser.gps import GpsFix, UtmProjector, denied_zones_from_site, horizontal_std, parse_denied_zones
-from intentionnet_localiser.localiser import Localiser, LocaliserConfig, parse_exit_crossed
+from intentionnet_localiser.gps import GpsFix, horizontal_std
+from intentionnet_localiser.localiser import Localiser, LocaliserConfig, config_from_parameters, parse_exit_crossed
 
 _D = LocaliserConfig()  # the tuning defaults live in LocaliserConfig; the table only describes them
 
@@ -54,23 +54,13 @@ PARAMS = {
 }
 
 
-def localiser_config(values: dict) -> LocaliserConfig:
-    """The pure localiser's configuration from the node's parameter values."""
-    projector = UtmProjector(values['utm_epsg'])
-    zones = parse_denied_zones(values['gps_denied_zones'])
-    if values['site_bundle']:
-        zones += denied_zones_from_site(values['site_bundle'], projector, values['building_radius_m'])
-    fields = {name: values[name] for name in LocaliserConfig.__dataclass_fields__ if name in values}
-    return LocaliserConfig(**fields, denied_zones=tuple(zones))
-
-
 class LocaliserNode(Node):
     """Subscribes `odom`, `gps/fix`, `plan/exit_crossed`, `initialpose`; publishes `localisation/pose`, `/mode`."""
 
     def __init__(self) -> None:
         super().__init__('localiser')
         self.params = declare(self, PARAMS)
-        self.localiser = Localiser(localiser_config(self.params))
+        self.localiser = Localiser(config_from_parameters(self.params))
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.pose_pub = self.create_publisher(PoseStamped, 'localisation/pose', 10)
         self.mode_pub = self.create_publisher(String, 'localisation/mode', latched)

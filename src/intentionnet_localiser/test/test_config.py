@@ -5,8 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from intentionnet_common.config import load_yaml
-from intentionnet_localiser.localiser import LocaliserConfig
-from intentionnet_localiser.localiser_node import PARAMS, localiser_config
+from intentionnet_localiser.localiser import LocaliserConfig, config_from_parameters
+from intentionnet_localiser.localiser_node import PARAMS
 
 CONFIG = Path(__file__).resolve().parents[3] / 'config' / 'localiser.yaml'
 
@@ -21,4 +21,4 @@ def test_every_configured_parameter_is_declared_with_its_type():
 
 def test_the_node_defaults_build_the_default_localiser_config():
     defaults = {name: spec.default for name, spec in PARAMS.items()}
-    assert localiser_config(defaults) == LocaliserConfig()
+    assert config_from_parameters(defaults) == LocaliserConfig()

@@ -45,7 +45,7 @@ def test_walls_stand_where_the_grid_is_blocked(world, floor_plan):
         expected = floor_plan.origin[0] + first_blocked * floor_plan.resolution - x
         for height in (0.3, 1.5, 2.4):
             distance = _ray_distance(world, np.array([x, y, height]), np.array([1.0, 0.0, 0.0]))
-            assert distance == pytest.approx(expected, abs=1e-3), (row, col, height)
+            assert distance == pytest.approx(expected, abs=floor_plan.resolution), (row, col, height)
     # and the collision layer agrees with the grid at sampled points
     layer = world.layers[floor_plan.map_id]
     points = rng.uniform([0, 0], [20, 12], (500, 2))

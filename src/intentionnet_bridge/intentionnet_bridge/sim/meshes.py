@@ -22,42 +22,41 @@ class MeshData:
         return len(self.faces) == 0
 
 
-def _runs(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Row index, first column and one-past-last column of every run of True along each row."""
-    padded = np.pad(mask.astype(np.int8), ((0, 0), (1, 1)))
-    steps = np.diff(padded, axis=1)
-    starts = np.argwhere(steps == 1)
-    ends = np.argwhere(steps == -1)
-    return starts[:, 0], starts[:, 1], ends[:, 1]
+def wall_segments(blocked: np.ndarray, resolution: float, origin: tuple[float, float],
+                  tolerance_m: float) -> np.ndarray:
+    """Wall faces along the blocked/free boundary as directed segments (K x 4: x0, y0, x1, y1).
 
-
-def wall_segments(blocked: np.ndarray, resolution: float, origin: tuple[float, float]) -> np.ndarray:
-    """Wall faces between blocked and free cells as directed segments (K x 4: x0, y0, x1, y1).
-
-    Row 0 of `blocked` is at the bottom (map_server origin at its corner); outside the grid counts
-    as blocked. Each segment runs so that the free side lies on its left (normal = d x z).
+    The boundary is traced with marching squares and simplified (Douglas-Peucker, `tolerance_m`), so jagged
+    and diagonal walls become a few long faces: rendering cost grows with vertices. Row 0 of `blocked` is at
+    the bottom; outside the grid counts as blocked. Each segment runs with the free side on its left.
     """
+    from skimage.measure import approximate_polygon, find_contours
+
     padded = np.pad(blocked, 1, constant_values=True)
-    free = ~padded
-    ox, oy = origin
-    segments = []
-    # Horizontal edges: between padded rows r and r+1 (y = oy + r * res), columns c (x from oy + (c-1) * res).
-    below_blocked_above_free = padded[:-1, 1:-1] & free[1:, 1:-1]
-    below_free_above_blocked = free[:-1, 1:-1] & padded[1:, 1:-1]
-    for mask, forward in ((below_blocked_above_free, False), (below_free_above_blocked, True)):
-        rows, c0, c1 = _runs(mask)
-        y = oy + rows * resolution
-        xa, xb = ox + c0 * resolution, ox + c1 * resolution
-        segments.append(np.stack([xa, y, xb, y], 1) if forward else np.stack([xb, y, xa, y], 1))
-    # Vertical edges: between padded cols c and c+1 (x = ox + c * res), transposed so runs go along y.
-    left_blocked_right_free = (padded[1:-1, :-1] & free[1:-1, 1:]).T
-    left_free_right_blocked = (free[1:-1, :-1] & padded[1:-1, 1:]).T
-    for mask, upward in ((left_blocked_right_free, True), (left_free_right_blocked, False)):
-        cols, r0, r1 = _runs(mask)
-        x = ox + cols * resolution
-        ya, yb = oy + r0 * resolution, oy + r1 * resolution
-        segments.append(np.stack([x, ya, x, yb], 1) if upward else np.stack([x, yb, x, ya], 1))
-    return np.concatenate(segments).astype(np.float64) if segments else np.zeros((0, 4))
+    tolerance_cells = max(tolerance_m / resolution, 0.5)
+    pieces = []
+    for contour in find_contours(padded.astype(np.float32), 0.5):
+        simplified = approximate_polygon(contour, tolerance_cells)
+        if len(simplified) < 2:
+            continue
+        xy = np.column_stack([origin[0] + (simplified[:, 1] - 0.5) * resolution,
+                              origin[1] + (simplified[:, 0] - 0.5) * resolution])
+        segments = np.column_stack([xy[:-1], xy[1:]])
+        segments = segments[np.any(segments[:, :2] != segments[:, 2:], axis=1)]
+        if len(segments) and _free_on_right(segments, padded, resolution, origin):
+            segments = segments[::-1][:, [2, 3, 0, 1]]
+        pieces.append(segments)
+    return np.concatenate(pieces) if pieces else np.zeros((0, 4))
+
+
+def _free_on_right(segments: np.ndarray, padded: np.ndarray, resolution: float, origin: tuple[float, float]) -> bool:
+    """Whether most probes just left of the segments' midpoints are blocked (the contour runs the wrong way)."""
+    direction = segments[:, 2:] - segments[:, :2]
+    left = np.column_stack([-direction[:, 1], direction[:, 0]]) / np.linalg.norm(direction, axis=1)[:, None]
+    probes = (segments[:, :2] + segments[:, 2:]) / 2 + 0.4 * resolution * left
+    cols = np.clip(np.floor((probes[:, 0] - origin[0]) / resolution).astype(int) + 1, 0, padded.shape[1] - 1)
+    rows = np.clip(np.floor((probes[:, 1] - origin[1]) / resolution).astype(int) + 1, 0, padded.shape[0] - 1)
+    return padded[rows, cols].mean() > 0.5
 
 
 def extrude_segments(segments: np.ndarray, height: float, z0: float, texture_metres: float) -> MeshData:

@@ -29,6 +29,7 @@ WORLD_DEFAULTS: dict[str, Any] = {
     'wall_height_m': 2.6,
     'floor_height_m': 4.0,       # vertical spacing of stacked floors of one building
     'region_m': 15.0,            # appearance changes between square regions of this size
+    'wall_tolerance_m': 0.05,    # drawn walls may deviate this much from the grid (collisions use the grid)
     'ceiling': True,
     'cameras': {
         'height_m': 0.6, 'forward_m': 0.45, 'yaw_deg': 37.5, 'hfov_deg': 65.0, 'pitch_deg': 0.0},
@@ -236,7 +237,7 @@ class WorldBuilder:
     def add_floor_plan(self, layer: Layer, ceiling: bool) -> None:
         """Walls, floor and ceiling of one floor plan, one mesh and one style per region."""
         grid, config = layer.collision, self.world.config
-        segments = wall_segments(grid.blocked, grid.resolution, grid.origin)
+        segments = wall_segments(grid.blocked, grid.resolution, grid.origin, config['wall_tolerance_m'])
         rows, cols = grid.blocked.shape
         x0, y0 = grid.origin
         x1, y1 = x0 + cols * grid.resolution, y0 + rows * grid.resolution

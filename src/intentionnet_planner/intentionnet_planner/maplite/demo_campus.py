@@ -97,16 +97,29 @@ def osm_xml() -> str:
 
 
 class FloorPlan:
-    """A drawing board in metres (row 0 at the bottom); everything starts occupied."""
+    """A drawing board in metres (row 0 at the bottom); everything starts occupied, outside the building unknown."""
 
-    def __init__(self, width_m: float, height_m: float) -> None:
-        self.free = np.zeros((round(height_m / RESOLUTION), round(width_m / RESOLUTION)), bool)
+    def __init__(self, width_m: float, height_m: float, *outline: tuple[float, float, float, float]) -> None:
+        shape = (round(height_m / RESOLUTION), round(width_m / RESOLUTION))
+        self.free = np.zeros(shape, bool)
+        self.inside = np.zeros(shape, bool)
+        for rectangle in outline:
+            self._cells(self.inside, *rectangle)[...] = True
+
+    @staticmethod
+    def _cells(array: np.ndarray, x0: float, y0: float, x1: float, y1: float) -> np.ndarray:
+        c0, c1 = round(x0 / RESOLUTION), round(x1 / RESOLUTION)
+        r0, r1 = round(y0 / RESOLUTION), round(y1 / RESOLUTION)
+        return array[max(r0, 0):max(r1, 0), max(c0, 0):max(c1, 0)]
 
     def paint(self, x0: float, y0: float, x1: float, y1: float, free: bool) -> None:
         """Set a rectangle free (a space) or occupied (a wall, a desk)."""
-        c0, c1 = round(x0 / RESOLUTION), round(x1 / RESOLUTION)
-        r0, r1 = round(y0 / RESOLUTION), round(y1 / RESOLUTION)
-        self.free[max(r0, 0):max(r1, 0), max(c0, 0):max(c1, 0)] = free
+        self._cells(self.free, x0, y0, x1, y1)[...] = free
+
+    @property
+    def unknown(self) -> np.ndarray:
+        """What the plan does not show: outside the building and its linkway."""
+        return ~self.inside & ~self.free
 
     def room_row(self, xs: list[float], y0: float, y1: float, door_y: float) -> None:
         """Rooms between x dividers, each with a 1.2 m doorway onto the corridor wall at door_y and a desk."""
@@ -118,9 +131,10 @@ class FloorPlan:
             self.paint(middle - 1.5, (y0 + y1) / 2 - depth / 6, middle + 1.5, (y0 + y1) / 2 + depth / 6, free=False)
 
 
-def _lab_floor(ground: bool) -> np.ndarray:
+def _lab_floor(ground: bool) -> FloorPlan:
     """Building A: E-W corridor y 18-21, N-S corridor x 28-30.5, rooms; ground floor has doors and the linkway."""
-    plan = FloorPlan(70.0 if ground else 60.0, 40.0)
+    linkway = [(60, 17.7, 70, 21.3)] if ground else []
+    plan = FloorPlan(70.0 if ground else 60.0, 40.0, (0, 0, 60, 40), *linkway)
     plan.paint(WALL, WALL, 60 - WALL, 40 - WALL, free=True)
     plan.paint(WALL, 18 - WALL, 60 - WALL, 18, free=False)   # corridor walls
     plan.paint(WALL, 21, 60 - WALL, 21 + WALL, free=False)
@@ -141,12 +155,12 @@ def _lab_floor(ground: bool) -> np.ndarray:
         plan.paint(13, 21 - 0.01, 15, 21 + WALL, free=True)
         for x in (4, 10, 16, 22):
             plan.paint(x, 25, x + 3, 36, free=False)
-    return plan.free
+    return plan
 
 
-def _library_floor() -> np.ndarray:
+def _library_floor() -> FloorPlan:
     """Building B (local x 10-60 = campus 80-130): reading hall with shelves, linkway from the west."""
-    plan = FloorPlan(60.0, 40.0)
+    plan = FloorPlan(60.0, 40.0, (10, 0, 60, 40), (0, 17.7, 10, 21.3))
     plan.paint(10 + WALL, WALL, 60 - WALL, 40 - WALL, free=True)
     plan.paint(0, 18, 10 + WALL, 21, free=True)              # linkway half
     for x in range(16, 56, 5):                                 # shelves north and south of the main aisle
@@ -154,7 +168,7 @@ def _library_floor() -> np.ndarray:
         plan.paint(x, 25, x + 1.2, 36, free=False)
     plan.paint(34, 0, 36.5, WALL, free=True)                 # south door
     plan.paint(60 - WALL, 18, 60, 21, free=True)             # east door
-    return plan.free
+    return plan
 
 
 def manifest() -> dict:
@@ -205,8 +219,8 @@ def make_demo(out: str | Path) -> Path:
     staging.chmod(0o755)
     try:
         (staging / 'campus.osm').write_text(osm_xml())
-        for name, free in (('lab_l1', _lab_floor(True)), ('lab_l2', _lab_floor(False)), ('lib_l1', _library_floor())):
-            write_map_yaml(staging / 'floorplans', name, free, RESOLUTION)
+        for name, plan in (('lab_l1', _lab_floor(True)), ('lab_l2', _lab_floor(False)), ('lib_l1', _library_floor())):
+            write_map_yaml(staging / 'floorplans', name, plan.free, RESOLUTION, unknown=plan.unknown)
         header = '# Demo site drawn by intentionnet_planner/maplite/demo_campus.py: do not edit, regenerate.\n'
         (staging / 'site.yaml').write_text(header + yaml.safe_dump(manifest(), sort_keys=False, width=120))
         if out.exists():

@@ -19,6 +19,6 @@ setup(
     extras_require={'test': ['pytest']},
     entry_points={
         'console_scripts': ['localiser_node = intentionnet_localiser.localiser_node:main'],
-        'intentionnet.commands': [],
+        'intentionnet.commands': ['localise = intentionnet_localiser.localise_command:register'],
     },
 )

@@ -44,7 +44,7 @@ def _far_apart(grid, cells: np.ndarray) -> tuple[list[float], list[float]]:
 @pytest.fixture(scope='module')
 def bundle(tmp_path_factory):
     """A valid site from real data: Willow Garage + COM1 (imported) joined by a linkway, doors on Northwestern."""
-    from intentionnet_planner.maplite import load_gps_layer
+    from intentionnet_planner.maplite import cache, load_gps_layer
 
     root = tmp_path_factory.mktemp('real_site')
     assert intentionnet_map('import-floorplan', COM1, '--scale-points', '0,0,100,0,12.9', '--out',
@@ -56,6 +56,7 @@ def bundle(tmp_path_factory):
     c_west, c_east = _far_apart(com1, com1_regions[0])
     c_mid = [round(v, 3) for v in com1.cell_to_world(*com1_regions[0][len(com1_regions[0]) // 2])]
     layer = load_gps_layer(NORTHWESTERN)
+    cache.cached(root, 'gps', cache.file_digest([NORTHWESTERN]), lambda: layer)  # the bundle's first load reuses it
     footway_nodes = sorted({u for u, v, d in layer.graph.edges(data=True) if d['highway'] == 'footway'}, key=str)
     doors = (footway_nodes[0], footway_nodes[len(footway_nodes) // 2])
     door_a, door_b = (layer.to_latlon(*layer.node_xy(n)) for n in doors)
@@ -119,6 +120,9 @@ BROKEN = {
     'unreachable': (lambda m, b: _exit(m, 'c_stairs').update(position=b['island']),
                     'map "com1_l1": Exits cannot reach each other'),
     'bad_connection': (lambda m, b: m['connections'].append(['w_link', 'nobody']), 'unknown Exit id "nobody"'),
+    'duplicate_map': (lambda m, b: m['local_maps'].append(dict(m['local_maps'][0])), 'duplicate id "willow"'),
+    'bad_floor': (lambda m, b: m['local_maps'][0].update(floor='ground'), '"floor" must be a number'),
+    'bad_type': (lambda m, b: _exit(m, 'w_link').update(type='window'), '"type" must be one of stairs, linkway'),
 }
 
 

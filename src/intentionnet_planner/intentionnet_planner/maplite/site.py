@@ -260,6 +260,8 @@ class _SiteBuilder:
             ident = self._unique_id(where, entry, seen)
             if ident is None:
                 continue
+            if entry.get('floor') is not None and not _is_number(entry['floor']):
+                self.problem(f'{where} ({ident}): "floor" must be a number (1, 2, -1, 1.5), got {entry["floor"]!r}')
             rotation = entry.get('rotation_deg')
             if rotation is not None and not _is_number(rotation):
                 self.problem(f'{where} ({ident}): "rotation_deg" must be a number of degrees, got {rotation!r}')

@@ -11,6 +11,7 @@
     lpe_size_px: 112                # LPE image side in pixels
     lpe_width_m: 20.0               # LPE image side in metres
     past_path_length_m: 30.0        # how much of the walked path the LPE draws in red
+    learn_edge_weights: true        # fold the odometry length of each Exit-to-Exit walk into the site's edge weights
     replan_min_interval_s: 2.0      # at least this long between two replans caused by leaving the route
     rdp_tolerance_m: 0.75           # Ramer-Douglas-Peucker tolerance of every path before intentions are read off it
     turn_threshold_deg: 35.0        # heading change at a control point beyond which the intention is left / right

@@ -43,7 +43,8 @@ class PlannerNode(Node):
         config = PlannerConfig.from_mapping({f.name: self.params[f.name] for f in fields(PlannerConfig)},
                                             'planner parameters')
         site = load_site(self.params['site'], robot_radius=self.params['robot_radius_m'])
-        self.session = PlannerSession(site, config, self.params['past_path_length_m'])
+        self.session = PlannerSession(site, config, self.params['past_path_length_m'],
+                                      self.params['learn_edge_weights'])
         if self.params['start']:
             self.session.start = parse_place(site, self.params['start'])
         self.error = ''

@@ -30,7 +30,8 @@ class PoseUpdate:
 class PlannerSession:
     """One robot's plan on one site: the route, its tracker and the walked path."""
 
-    def __init__(self, site, config: PlannerConfig, past_path_length_m: float = 30.0):
+    def __init__(self, site, config: PlannerConfig, past_path_length_m: float = 30.0,
+                 learn_edge_weights: bool = False):
         self.site = site
         self.config = config
         self.planner = RoutePlanner(site, config)
@@ -46,6 +47,9 @@ class PlannerSession:
         self.replans = 0
         self.past: deque[tuple[float, float]] = deque()
         self._past_length = 0.0
+        self.learn_edge_weights = learn_edge_weights
+        self.learned: list[tuple[str, str, float]] = []
+        self._leg_walked = 0.0
 
     def set_goal(self, goal) -> Route | None:
         """A new goal (a Place): plan now from the robot (or the start place), or once a pose arrives."""
@@ -75,7 +79,10 @@ class PlannerSession:
         if layer != self.layer:
             self.past.clear()
             self._past_length = 0.0
-        previous_layer = self.layer
+        previous_layer, previous_pose = self.layer, self.pose
+        on_active_leg = self.tracker is not None and layer == self.tracker.leg.layer
+        if on_active_leg and layer == previous_layer and previous_pose is not None:
+            self._leg_walked += math.hypot(pose.x - previous_pose.x, pose.y - previous_pose.y)
         self.layer, self.pose = layer, pose
         self._remember(pose)
         if self.tracker is None:
@@ -87,6 +94,8 @@ class PlannerSession:
         if self.state.crossed_exit is not None:
             self.last_crossed = self.state.crossed_exit
             crossing = self.crossing_message(previous_layer or layer, pose)
+            self._learn_from_leg(self.tracker.leg_index - 1)
+            self._leg_walked = 0.0
         return PoseUpdate(self.state, crossing, self.state.off_route)
 
     def crossing_message(self, old_layer: str, pose: Pose2D) -> dict:
@@ -99,6 +108,23 @@ class PlannerSession:
         else:
             yaw = self.tracker.exit_heading()
         return {'exit': leg.entry_exit, 'layer': leg.layer, 'x': round(x, 3), 'y': round(y, 3), 'yaw': round(yaw, 4)}
+
+    def _learn_from_leg(self, index: int) -> None:
+        """An Exit-to-Exit leg on one floor plan just walked: fold its odometry length into that intra-map edge."""
+        if not self.learn_edge_weights or index < 0:
+            return
+        leg = self.route.legs[index]
+        following = leg.segment_indices[-1] + 1
+        left_by = self.route.segments[following].from_exit if following < len(self.route.segments) else None
+        graph = self.site.connectivity
+        if leg.entry_exit is None or left_by is None or not graph.has_edge(leg.entry_exit, left_by):
+            return
+        if graph.edges[leg.entry_exit, left_by].get('kind') != 'intra':
+            return
+        walked = self._leg_walked + self.config.exit_reach_m  # the crossing is announced exit_reach_m early
+        weight = self.site.record_walked_distance(leg.entry_exit, left_by, walked)
+        self.planner.graph.edges[leg.entry_exit, left_by]['weight'] = weight
+        self.learned.append((leg.entry_exit, left_by, walked))
 
     def _frame_in_utm(self, layer: str) -> Pose2D | None:
         """Where a layer's frame lies in UTM (None for an unplaced floor plan)."""

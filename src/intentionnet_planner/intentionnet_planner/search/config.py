@@ -88,6 +88,8 @@ NODE_PARAMETERS: dict[str, tuple[Any, str, float | None, float | None]] = {
     'lpe_size_px': (112, 'LPE image side in pixels', 16, 1024),
     'lpe_width_m': (20.0, 'LPE image side in metres', 2.0, 200.0),
     'past_path_length_m': (30.0, 'how much of the walked path the LPE draws in red', 0.0, 1000.0),
+    'learn_edge_weights': (True, 'fold the odometry length of each Exit-to-Exit walk into the site\'s edge weights',
+                           None, None),
     'replan_min_interval_s': (2.0, 'at least this long between two replans caused by leaving the route', 0.0, 60.0),
 }
 

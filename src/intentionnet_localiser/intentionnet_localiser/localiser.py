@@ -65,7 +65,7 @@ def config_from_parameters(values: dict) -> LocaliserConfig:
 class ExitCrossing:
     """The planner's `plan/exit_crossed` event: the Exit passed and where it lies in the new layer."""
 
-    exit_id: str
+    exit_id: str | None
     layer: str
     x: float
     y: float
@@ -73,7 +73,7 @@ class ExitCrossing:
 
 
 def parse_exit_crossed(text: str) -> ExitCrossing:
-    """Read `{"exit": id, "layer": new_layer, "x": .., "y": .., "yaw": ..}` (yaw may be absent or null)."""
+    """Read `{"exit": id, "layer": new_layer, "x": .., "y": .., "yaw": ..}` (exit and yaw may be null)."""
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
@@ -92,7 +92,8 @@ def parse_exit_crossed(text: str) -> ExitCrossing:
         raise ValueError(f'plan/exit_crossed: x, y, yaw must be numbers in {text[:80]!r}') from exc
     if not all(math.isfinite(v) for v in (x, y, yaw if yaw is not None else 0.0)):
         raise ValueError(f'plan/exit_crossed: x, y, yaw must be finite in {text[:80]!r}')
-    return ExitCrossing(str(data['exit']), data['layer'], x, y, yaw)
+    exit_id = None if data['exit'] is None else str(data['exit'])
+    return ExitCrossing(exit_id, data['layer'], x, y, yaw)
 
 
 @dataclass

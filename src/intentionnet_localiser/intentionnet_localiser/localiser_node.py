@@ -123,7 +123,7 @@ class LocaliserNode(Node):
             self.get_logger().error(str(exc))
             return
         self.localiser.cross_exit(crossing)
-        self.get_logger().info(f'crossed {crossing.exit_id}: now in {crossing.layer} at '
+        self.get_logger().info(f'crossed {crossing.exit_id or "an Exit"}: now in {crossing.layer} at '
                                f'({crossing.x:.2f}, {crossing.y:.2f})')
         self.publish_mode()
 

@@ -215,6 +215,11 @@ def test_an_anchor_before_any_odometry_waits_for_it():
     assert close(localiser.pose, Pose2D(1.0, 2.0, 0.5))
 
 
+def test_an_exit_message_as_the_planner_writes_it_is_read():
+    crossing = parse_exit_crossed('{"exit": null, "layer": "lab_l2", "x": 12.5, "y": 3.0, "yaw": -1.5708}')
+    assert crossing == ExitCrossing(None, 'lab_l2', 12.5, 3.0, -1.5708)
+
+
 @pytest.mark.parametrize(('text', 'problem'), [
     ('not json', 'not JSON'),
     ('[1, 2]', 'JSON object'),

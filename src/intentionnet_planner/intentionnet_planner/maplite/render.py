@@ -114,6 +114,7 @@ def render_site(site: Site, out: str | Path, dpi: int = 150) -> Path:
     ax.set_xlabel('easting [m]' if site.gps_layer is not None else 'x [m]')
     ax.set_ylabel('northing [m]' if site.gps_layer is not None else 'y [m]')
     ax.ticklabel_format(useOffset=False, style='plain')
+    ax.tick_params(axis='x', labelrotation=30)
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=dpi, bbox_inches='tight')

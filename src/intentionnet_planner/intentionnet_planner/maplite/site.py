@@ -192,7 +192,7 @@ class _SiteBuilder:
         exits = self._exits(data.get('exits'), maps)
         gps_layer = self._gps_layer(data.get('gps_layer'))
         projection = gps_layer.projection if gps_layer else self._projection_from_exits(exits)
-        connections = self._connections(data.get('connections', []), exits)
+        connections = self._connections(data.get('connections') or [], exits)
         graph = nx.Graph()
         cells = self._intra_edges(graph, maps, exits)
         placements = self._placements(maps, exits, projection)
@@ -328,7 +328,6 @@ class _SiteBuilder:
     def _gps_layer(self, value: Any) -> GpsLayer | None:
         if value is None:
             return None
-        self.where = self.manifest.name
         if not isinstance(value, dict) or 'osm' not in value:
             self.problem('"gps_layer" must be a mapping with key "osm" (an .osm or .osm.bz2 file)')
             return None

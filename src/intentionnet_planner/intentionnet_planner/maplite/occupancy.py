@@ -10,6 +10,8 @@ from typing import Any
 import numpy as np
 import yaml
 
+from intentionnet_common.config import ConfigError, load_yaml
+
 DEFAULT_ROBOT_RADIUS_M = 0.35
 MAP_MODES = ('trinary', 'scale', 'raw')
 MAP_YAML_KEYS = {'image', 'resolution', 'origin', 'negate', 'occupied_thresh', 'free_thresh', 'mode'}
@@ -106,13 +108,9 @@ def read_map_yaml(path: str | Path) -> dict[str, Any]:
     """Read and check a map_server YAML; every error names the file and the key."""
     path = Path(path)
     try:
-        meta = yaml.safe_load(path.read_text())
-    except OSError as exc:
-        raise MapFileError(f'{path}: cannot read map YAML ({exc.strerror or exc})') from exc
-    except yaml.YAMLError as exc:
-        raise MapFileError(f'{path}: not valid YAML: {exc}') from exc
-    if not isinstance(meta, dict):
-        raise MapFileError(f'{path}: expected a map_server mapping (image, resolution, origin, ...)')
+        meta = load_yaml(path)
+    except (ConfigError, OSError) as exc:
+        raise MapFileError(f'cannot read map YAML: {exc}') from exc
     problems = [f'{path}: missing key "{key}"' for key in ('image', 'resolution', 'origin') if key not in meta]
     problems += [f'{path}: unknown key "{key}" (known: {", ".join(sorted(MAP_YAML_KEYS))})'
                  for key in meta if key not in MAP_YAML_KEYS]

@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from intentionnet_common.geometry import Pose2D
+from intentionnet_planner.maplite.occupancy import OccupancyMap
 from intentionnet_planner.maplite.site import Site
 
 EDGE_STYLE = {'intra': ('black', 'intra-map'), 'inter_map': ('tab:cyan', 'inter-map'),
@@ -54,6 +55,31 @@ def _exit_xy(site: Site, frames: dict[str, Pose2D], node: str) -> tuple[float, f
     return data['x'], data['y']
 
 
+def draw_gps_layer(ax, site: Site, building_colour: str = '0.85', way_colour: str = '0.45') -> None:
+    """Building footprints and walkable ways of the GPS layer, if any, on a matplotlib axis in UTM."""
+    if site.gps_layer is None:
+        return
+    for polygon in site.gps_layer.buildings:
+        ax.fill(*polygon.exterior.xy, color=building_colour, zorder=1)
+    for line in site.gps_layer.walkways:
+        ax.plot(*line.xy, color=way_colour, linewidth=1.2, zorder=2)
+
+
+def draw_floor_plan(ax, grid: OccupancyMap, pose: Pose2D, label: str | None = None,
+                    alpha: float = 0.85) -> list[tuple[float, float]]:
+    """A floor plan (free white, unknown grey, occupied dark) drawn at `pose`; its four corners in the figure."""
+    from matplotlib.transforms import Affine2D
+
+    picture = np.where(grid.free & ~grid.unknown, 1.0, np.where(grid.unknown, 0.7, 0.15))
+    extent = (grid.origin[0], grid.origin[0] + grid.width_m, grid.origin[1], grid.origin[1] + grid.height_m)
+    to_figure = Affine2D().rotate(pose.yaw).translate(pose.x, pose.y)
+    ax.imshow(picture, origin='lower', extent=extent, cmap='gray', vmin=0, vmax=1, alpha=alpha,
+              transform=to_figure + ax.transData, zorder=3, interpolation='nearest')
+    ax.text(*to_figure.transform((extent[0], extent[3])), f' {label or grid.map_id}', fontsize=8, va='bottom',
+            zorder=6)
+    return [tuple(to_figure.transform((x, y))) for x in extent[:2] for y in extent[2:]]
+
+
 def _fit_limits(ax, site: Site, corners: list[tuple[float, float]]) -> None:
     """Axis limits around the walk graph and the drawn floor plans (imshow's transform defeats autoscaling)."""
     points = list(corners)
@@ -74,27 +100,13 @@ def render_site(site: Site, out: str | Path, dpi: int = 150) -> Path:
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
     from matplotlib.lines import Line2D
-    from matplotlib.transforms import Affine2D
 
     frames = figure_frames(site)
     fig, ax = plt.subplots(figsize=(12, 8))
-    if site.gps_layer is not None:
-        for polygon in site.gps_layer.buildings:
-            ax.fill(*polygon.exterior.xy, color='0.85', zorder=1)
-        for line in site.gps_layer.walkways:
-            ax.plot(*line.xy, color='0.45', linewidth=1.2, zorder=2)
+    draw_gps_layer(ax, site)
     corners: list[tuple[float, float]] = []
     for map_id, pose in frames.items():
-        grid = site.local_maps[map_id].grid
-        picture = np.where(grid.free & ~grid.unknown, 1.0, np.where(grid.unknown, 0.7, 0.15))
-        extent = (grid.origin[0], grid.origin[0] + grid.width_m, grid.origin[1], grid.origin[1] + grid.height_m)
-        placement = Affine2D().rotate(pose.yaw).translate(pose.x, pose.y) + ax.transData
-        ax.imshow(picture, origin='lower', extent=extent, cmap='gray', vmin=0, vmax=1, alpha=0.85,
-                  transform=placement, zorder=3, interpolation='nearest')
-        to_figure = Affine2D().rotate(pose.yaw).translate(pose.x, pose.y)
-        corners += [tuple(to_figure.transform((x, y))) for x in extent[:2] for y in extent[2:]]
-        label = to_figure.transform((extent[0], extent[3]))
-        ax.text(*label, f' {map_id}', fontsize=8, va='bottom', zorder=6)
+        corners += draw_floor_plan(ax, site.local_maps[map_id].grid, pose)
     for u, v, data in site.connectivity.edges(data=True):
         colour = EDGE_STYLE[data['kind']][0]
         (x0, y0), (x1, y1) = _exit_xy(site, frames, u), _exit_xy(site, frames, v)

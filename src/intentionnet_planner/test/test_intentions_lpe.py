@@ -47,3 +47,15 @@ def test_past_path_is_red_behind_and_planned_path_blue_ahead_turning_left():
 def test_no_map_gives_a_grey_background_with_the_paths():
     image = render_lpe(None, Pose2D(0.0, 0.0, 0.0), None, np.array([[0.0, 0.0], [10.0, 0.0]]))
     assert is_colour(image, (128, 128, 128)).mean() > 0.9 and is_colour(image, (0, 0, 255)).any()
+
+
+def test_outdoors_buildings_are_occupied_and_walkways_free():
+    import shapely
+
+    from intentionnet_planner.intentions.lpe import GpsBackground
+
+    outdoors = GpsBackground([shapely.box(-20.0, 6.0, 20.0, 30.0)], [shapely.LineString([(0.0, -50.0), (0.0, 5.0)])])
+    image = render_lpe(outdoors, Pose2D(0.0, 0.0, math.pi / 2), None, None)  # facing north, building 6 m ahead
+    black, white = is_colour(image, (0, 0, 0)), is_colour(image, (255, 255, 255))
+    assert black[:20].all() and not black[30:].any()  # 6 m ahead = 33.6 px above the centre row
+    assert white[40:, 50:62].all() and not white[40:, :40].any()

@@ -47,7 +47,10 @@ def pixel_centres_in_world(pose: Pose2D, size_px: int, width_m: float) -> tuple[
 
 
 def occupancy_background(grid: GridLike | None, pose: Pose2D, size_px: int, width_m: float) -> np.ndarray:
-    """The map around the robot: free white, occupied black, unknown or off the map grey."""
+    """The map around the robot: free white, occupied black, unknown or off the map grey (a GpsBackground draws
+    itself)."""
+    if grid is not None and hasattr(grid, 'background'):
+        return grid.background(pose, size_px, width_m)
     image = np.empty((size_px, size_px, 3), dtype=np.uint8)
     image[:] = UNKNOWN_RGB
     if grid is None:
@@ -65,6 +68,40 @@ def occupancy_background(grid: GridLike | None, pose: Pose2D, size_px: int, widt
     return image
 
 
+class GpsBackground:
+    """The GPS layer seen from above: buildings occupied, walkways free (a few metres wide), the rest unknown."""
+
+    def __init__(self, buildings, walkways, walkway_width_m: float = 3.0):
+        import shapely
+
+        self.buildings = list(buildings)
+        self.walkways = list(walkways)
+        self.walkway_width_m = walkway_width_m
+        self._building_index = shapely.STRtree(self.buildings)
+        self._walkway_index = shapely.STRtree(self.walkways)
+
+    def background(self, pose: Pose2D, size_px: int, width_m: float) -> np.ndarray:
+        """The crop around the robot, heading up."""
+        import cv2
+        import shapely
+
+        image = np.empty((size_px, size_px, 3), dtype=np.uint8)
+        image[:] = UNKNOWN_RGB
+        reach = width_m * math.sqrt(0.5)
+        box = shapely.box(pose.x - reach, pose.y - reach, pose.x + reach, pose.y + reach)
+        thickness = max(1, round(self.walkway_width_m * size_px / width_m))
+        for index in self._walkway_index.query(box):
+            pixels = world_to_pixels(pose, np.asarray(self.walkways[index].coords), size_px, width_m)
+            cv2.polylines(image, [np.round(pixels - 0.5).astype(np.int32).reshape(-1, 1, 2)], False, FREE_RGB,
+                          thickness, cv2.LINE_8)
+        nearby = [self.buildings[i] for i in self._building_index.query(box)]
+        if nearby:
+            x, y = pixel_centres_in_world(pose, size_px, width_m)
+            inside = shapely.contains_xy(shapely.union_all(nearby), x, y)
+            image[inside] = OCCUPIED_RGB
+        return image
+
+
 def draw_path(image: np.ndarray, pose: Pose2D, xy: np.ndarray, colour: tuple[int, int, int], width_m: float) -> None:
     """Draw a world polyline onto the LPE image in place (anti-aliased, sub-pixel)."""
     import cv2
@@ -80,7 +117,7 @@ def draw_path(image: np.ndarray, pose: Pose2D, xy: np.ndarray, colour: tuple[int
 
 def render_lpe(grid: GridLike | None, pose: Pose2D, past_xy: np.ndarray | None, planned_xy: np.ndarray | None,
                size_px: int = 112, width_m: float = 20.0) -> np.ndarray:
-    """The LPE image (size_px x size_px x 3 uint8 RGB) for a robot at pose on grid (None: no map, grey)."""
+    """The LPE image (size_px x size_px x 3 uint8 RGB) on an OccupancyMap, a GpsBackground or None (grey)."""
     if size_px < 8 or width_m <= 0:
         raise ValueError(f'LPE size must be >= 8 px and width > 0 m, got {size_px} px, {width_m} m')
     image = occupancy_background(grid, pose, size_px, width_m)

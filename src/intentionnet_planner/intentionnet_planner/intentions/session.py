@@ -10,7 +10,7 @@ import numpy as np
 
 from intentionnet_common.geometry import Pose2D, wrap_angle
 from intentionnet_planner.intentions.dlm import FORWARD, STOP
-from intentionnet_planner.intentions.lpe import render_lpe
+from intentionnet_planner.intentions.lpe import GpsBackground, render_lpe
 from intentionnet_planner.intentions.polyline import arc_lengths, clip_by_arc_length, point_at, project
 from intentionnet_planner.intentions.tracker import IntentionTracker, TrackerState
 from intentionnet_planner.search.config import UTM, PlannerConfig
@@ -50,6 +50,8 @@ class PlannerSession:
         self.learn_edge_weights = learn_edge_weights
         self.learned: list[tuple[str, str, float]] = []
         self._leg_walked = 0.0
+        gps = site.gps_layer
+        self._outdoors = GpsBackground(gps.buildings, gps.walkways) if gps is not None and gps.walkways else None
 
     def set_goal(self, goal) -> Route | None:
         """A new goal (a Place): plan now from the robot (or the start place), or once a pose arrives."""
@@ -169,7 +171,7 @@ class PlannerSession:
         """The LPE image at the current pose (None before the first pose)."""
         if self.pose is None:
             return None
-        grid = self.site.local_maps[self.layer].grid if self.layer in self.site.local_maps else None
+        grid = self.site.local_maps[self.layer].grid if self.layer in self.site.local_maps else self._outdoors
         planned = self.planned_ahead(width_m * 1.5) if self.state is not None and self.state.layer == self.layer \
             else None
         past = np.array(self.past) if len(self.past) > 1 else None

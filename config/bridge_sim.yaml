@@ -6,7 +6,7 @@
     backend: sim
     site: maps/demo_campus          # a site bundle; or map_yaml: one floor plan (give one of the two)
     map_yaml: ''
-    scenario: ''                    # obstacles and pedestrians (see the README's Bridge section)
+    scenario: src/intentionnet_bridge/scenarios/demo_campus.yaml  # obstacles and pedestrians ('' = none)
     start: ''                       # LAYER:X,Y[,YAW]; '' = the roomiest place of the first floor plan
     seed: 0
     dt_s: 0.1                       # 10 Hz: one step, three images, odom, ground truth per tick

@@ -9,6 +9,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
+        ('share/' + PACKAGE + '/scenarios', ['scenarios/demo_campus.yaml']),
     ],
     install_requires=['setuptools', 'mujoco', 'numpy', 'scipy', 'shapely', 'PyYAML'],
     zip_safe=False,

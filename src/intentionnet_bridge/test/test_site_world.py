@@ -22,7 +22,8 @@ def site():
 
 @pytest.fixture(scope='module')
 def sim(site):
-    robot = SpotSim(SimWorld.from_site(site, seed=3))
+    scenario = ROOT / 'src' / 'intentionnet_bridge' / 'scenarios' / 'demo_campus.yaml'
+    robot = SpotSim(SimWorld.from_site(site, scenario=scenario, seed=3))
     yield robot
     robot.close()
 
@@ -30,6 +31,7 @@ def sim(site):
 def test_layers_are_placed_by_the_site(site, sim):
     layers = sim.world.layers
     assert set(layers) == {*site.local_maps, 'utm'}
+    assert {'crate', 'student', 'jogger'} <= set(sim.world.obstacles)
     assert layers['lab_l2'].z == pytest.approx(4.0) and layers['lab_l1'].z == 0.0
     # a point of lab_l1 lands where the site's map_to_utm puts it, in every layer's terms
     sim.reset('lab_l1', Pose2D(29.25, 4.0, -math.pi / 2))

@@ -29,7 +29,7 @@ WORLD_DEFAULTS: dict[str, Any] = {
     'wall_height_m': 2.6,
     'floor_height_m': 4.0,       # vertical spacing of stacked floors of one building
     'region_m': 15.0,            # appearance changes between square regions of this size
-    'wall_tolerance_m': 0.05,    # drawn walls may deviate this much from the grid (collisions use the grid)
+    'wall_tolerance_m': 0.1,     # drawn walls may deviate this much from the grid (collisions use the grid)
     'ceiling': True,
     'cameras': {
         'height_m': 0.6, 'forward_m': 0.45, 'yaw_deg': 37.5, 'hfov_deg': 65.0, 'pitch_deg': 0.0},

@@ -23,18 +23,18 @@
       slow_down_m: 1.5
     dwa:
       predict_time_s: 2.0
-      sim_step_s: 0.1
+      sim_step_s: 0.2
       linear_samples: 7
       angular_samples: 15
       lookahead_m: 2.0
       goal_tolerance_m: 0.5
       footprint_length_m: 1.1
       footprint_width_m: 0.5
-      safety_margin_m: 0.1
+      safety_margin_m: 0.15
       obstacle_range_m: 4.0
-      obstacle_cell_m: 0.05
+      obstacle_cell_m: 0.1
       arc_look_m: 5.0
-      arc_step_m: 0.1
+      arc_step_m: 0.2
       probe_speed_fraction: 0.25
       heading_weight: 1.0
       path_weight: 0.5

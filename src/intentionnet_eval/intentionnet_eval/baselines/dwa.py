@@ -16,18 +16,18 @@ class DWAParams:
     """Sampling, prediction, footprint and the weights of the objective."""
 
     predict_time_s: float = 2.0
-    sim_step_s: float = 0.1
+    sim_step_s: float = 0.2
     linear_samples: int = 7
     angular_samples: int = 15
     lookahead_m: float = 2.0
     goal_tolerance_m: float = 0.5
     footprint_length_m: float = 1.1
     footprint_width_m: float = 0.5
-    safety_margin_m: float = 0.1
+    safety_margin_m: float = 0.15
     obstacle_range_m: float = 4.0
-    obstacle_cell_m: float = 0.05
+    obstacle_cell_m: float = 0.1
     arc_look_m: float = 5.0
-    arc_step_m: float = 0.1
+    arc_step_m: float = 0.2
     probe_speed_fraction: float = 0.25
     heading_weight: float = 1.0
     path_weight: float = 0.5

@@ -74,6 +74,13 @@ class PathFollower:
         self.progress_m = max(self.progress_m, float(s[best]))
         return float(distance[best])
 
+    def relocate(self, x: float, y: float) -> None:
+        """Set the progress to the nearest point of the whole path (after the robot was moved by hand)."""
+        self.progress_m = 0.0
+        window, self.search_window_m = self.search_window_m, self.length_m
+        self.update(x, y)
+        self.search_window_m = window
+
     def lookahead(self, distance_m: float) -> np.ndarray:
         """The target point `distance_m` ahead of the current progress."""
         return self.point_at(self.progress_m + distance_m)

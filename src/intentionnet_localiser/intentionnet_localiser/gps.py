@@ -20,6 +20,7 @@ NO_FIX = 'no_fix'
 UNKNOWN_COVARIANCE = 'unknown_covariance'
 POOR_COVARIANCE = 'poor_covariance'
 JUMP = 'jump'
+INCONSISTENT = 'inconsistent'  # good on its own, but far from the odometry-propagated pose
 
 
 @dataclass(frozen=True)
@@ -115,29 +116,35 @@ def denied_zones_from_site(site_path: str | Path, projector: UtmProjector, radiu
 
 @dataclass
 class FixGate:
-    """Grades fixes: receiver status, covariance, then a speed-gated jump test against the last good fix."""
+    """Grades fixes: receiver status, covariance, then a speed-gated jump test against the last accepted fix."""
 
     max_horizontal_std_m: float
     max_speed_mps: float
     jump_sigma: float
-    _last_good: tuple[float, float, float] | None = None  # (stamp, easting, northing)
+    _reference: tuple[float, float, float] | None = None  # (stamp, easting, northing) of the last accepted fix
 
     def grade(self, fix: GpsFix, easting: float, northing: float) -> str:
-        """One of GOOD, NO_FIX, UNKNOWN_COVARIANCE, POOR_COVARIANCE, JUMP; a GOOD fix becomes the reference."""
+        """One of GOOD, NO_FIX, UNKNOWN_COVARIANCE, POOR_COVARIANCE, JUMP; `accept` makes a fix the reference."""
         if fix.status < STATUS_FIX:
             return NO_FIX
         if math.isinf(fix.horizontal_std_m):
             return UNKNOWN_COVARIANCE
         if fix.horizontal_std_m > self.max_horizontal_std_m:
             return POOR_COVARIANCE
-        if self._last_good is not None:
-            stamp, last_e, last_n = self._last_good
-            allowed = self.max_speed_mps * (fix.stamp - stamp) + self.jump_sigma * fix.horizontal_std_m
-            if math.hypot(easting - last_e, northing - last_n) > allowed:
-                return JUMP
-        self._last_good = (fix.stamp, easting, northing)
+        if self._reference is not None and not self.consistent(self._reference, fix, easting, northing):
+            return JUMP
         return GOOD
+
+    def consistent(self, earlier: tuple[float, float, float], fix: GpsFix, easting: float, northing: float) -> bool:
+        """Whether the robot could have walked from an earlier fix to this one (max speed, plus the fix's sigma)."""
+        stamp, last_e, last_n = earlier
+        allowed = self.max_speed_mps * (fix.stamp - stamp) + self.jump_sigma * fix.horizontal_std_m
+        return math.hypot(easting - last_e, northing - last_n) <= allowed
+
+    def accept(self, fix: GpsFix, easting: float, northing: float) -> None:
+        """The fix was used (or would be, outside GPS mode): later fixes are judged against it."""
+        self._reference = (fix.stamp, easting, northing)
 
     def reset(self) -> None:
         """Forget the reference fix (after a re-anchoring the old one says nothing)."""
-        self._last_good = None
+        self._reference = None

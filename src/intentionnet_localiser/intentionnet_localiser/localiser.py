@@ -17,6 +17,9 @@ from dataclasses import dataclass, field
 from intentionnet_common.geometry import Pose2D, wrap_angle
 from intentionnet_localiser.gps import (
     GOOD,
+    INCONSISTENT,
+    NO_FIX,
+    STATUS_FIX,
     DeniedZone,
     FixGate,
     GpsFix,
@@ -47,6 +50,8 @@ class LocaliserConfig:
     heading_min_straightness: float = 0.95
     heading_gain: float = 0.5
     max_correction_m: float = 3.0
+    innovation_slack_m: float = 2.0
+    gps_reconcile_count: int = 10
     odometry_reset_slack_m: float = 0.5
     denied_zones: tuple[DeniedZone, ...] = ()
 
@@ -144,6 +149,7 @@ class Localiser:
         self._good_streak = 0
         self._bad_streak = 0
         self._pending: _PendingAnchor | None = None
+        self._disagreement: tuple[int, tuple[float, float, float]] | None = None  # (count, last inconsistent fix)
 
     # -- what the node publishes ------------------------------------------------------------
     @property
@@ -199,16 +205,23 @@ class Localiser:
 
     def update_gps(self, fix: GpsFix) -> str | None:
         """One fix; returns its quality, or None when it was dropped (NaN, out of order)."""
-        if not fix.is_finite():
+        if not math.isfinite(fix.stamp) or (fix.status >= STATUS_FIX and not fix.is_finite()):
             self.counters.gps_nan += 1
             return None
         if fix.stamp <= self._fix_stamp:
             self.counters.gps_out_of_order += 1
             return None
         self._fix_stamp = fix.stamp
-        easting, northing = self.projector.to_utm(fix.latitude, fix.longitude)
-        quality = self.gate.grade(fix, easting, northing)
-        self.last_fix_quality, self.last_fix_std_m = quality, fix.horizontal_std_m
+        self.last_fix_std_m = fix.horizontal_std_m
+        if fix.status < STATUS_FIX:  # receivers send NaN coordinates with it
+            easting = northing = math.nan
+            quality = NO_FIX
+        else:
+            easting, northing = self.projector.to_utm(fix.latitude, fix.longitude)
+            quality = self._check_against_pose(fix, easting, northing, self.gate.grade(fix, easting, northing))
+            if quality == GOOD:
+                self.gate.accept(fix, easting, northing)
+        self.last_fix_quality = quality
         denied = self.layer != UTM_LAYER or self._in_denied_zone(easting, northing)
         usable = quality == GOOD and not denied
         self._count_streaks(usable, denied)
@@ -275,6 +288,32 @@ class Localiser:
         pose = self.pose
         points = [(easting, northing)] + ([(pose.x, pose.y)] if pose is not None and self.layer == UTM_LAYER else [])
         return any(zone.contains(*point) for zone in self.config.denied_zones for point in points)
+
+    def _check_against_pose(self, fix: GpsFix, easting: float, northing: float, quality: str) -> str:
+        """Innovation gate: a fix far outside what the pose's and the fix's sigmas allow is INCONSISTENT.
+
+        That refuses sustained multipath while the odometry holds the pose. When `gps_reconcile_count`
+        inconsistent fixes in a row agree with each other, the pose is what is wrong: the fix is GOOD,
+        and the position sigma grows to the disagreement so the blend moves the pose over.
+        """
+        pose = self.pose
+        if quality != GOOD or pose is None or self.layer != UTM_LAYER or math.isinf(self.position_std_m):
+            self._disagreement = None
+            return quality
+        innovation = math.hypot(easting - pose.x, northing - pose.y)
+        allowed = self.config.jump_sigma * math.hypot(self.position_std_m, fix.horizontal_std_m)
+        if innovation <= allowed + self.config.innovation_slack_m:
+            self._disagreement = None
+            return GOOD
+        chain = self._disagreement
+        count = chain[0] + 1 if chain and self.gate.consistent(chain[1], fix, easting, northing) else 1
+        self._disagreement = (count, (fix.stamp, easting, northing))
+        if count < self.config.gps_reconcile_count:
+            return INCONSISTENT
+        self._disagreement = None
+        self.position_std_m = max(self.position_std_m, innovation)
+        self._good_streak = max(self._good_streak, count - 1)  # the agreeing chain is the entry evidence
+        return GOOD
 
     def _correct_position(self, easting: float, northing: float, fix_std: float) -> None:
         """Blend towards the fix: a scalar Kalman gain (drift since the last fix vs the fix's sigma), each step capped.

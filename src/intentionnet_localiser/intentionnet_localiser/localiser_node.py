@@ -47,6 +47,10 @@ PARAMS = {
                                       0.5, 1.0),
     'heading_gain': Param(_D.heading_gain, 'share of a measured heading offset applied at once', 0.0, 1.0),
     'max_correction_m': Param(_D.max_correction_m, 'largest position correction by one fix (blend)', 0.01, 100.0),
+    'innovation_slack_m': Param(_D.innovation_slack_m, 'a fix further from the pose than jump_sigma combined '
+                                'sigmas plus this is inconsistent (sustained multipath)', 0.0, 100.0),
+    'gps_reconcile_count': Param(_D.gps_reconcile_count, 'inconsistent but mutually consistent fixes in a row '
+                                 'that prove the pose wrong (longer than multipath lasts)', 1, 1000),
     'odometry_reset_slack_m': Param(_D.odometry_reset_slack_m, 'an odometry step longer than max speed plus '
                                     'this is a reset of the odometry source', 0.0, 100.0),
     'odometry_timeout_s': Param(1.0, 'no odometry for this long: status ERROR and no poses', 0.05, 60.0),

@@ -51,10 +51,14 @@ def test_the_gate_grades_status_covariance_and_speed():
     assert gate.grade(GpsFix(0.0, 0, 0, -1, 1.0), 0.0, 0.0) == NO_FIX
     assert gate.grade(GpsFix(0.0, 0, 0, 0, math.inf), 0.0, 0.0) == UNKNOWN_COVARIANCE
     assert gate.grade(GpsFix(0.0, 0, 0, 0, 5.0), 0.0, 0.0) == POOR_COVARIANCE
-    assert gate.grade(GpsFix(0.0, 0, 0, 0, 0.5), 0.0, 0.0) == GOOD
-    assert gate.grade(GpsFix(1.0, 0, 0, 0, 0.5), 3.4, 0.0) == GOOD  # 2 m/s + 3 sigma = 3.5 m
-    assert gate.grade(GpsFix(2.0, 0, 0, 0, 0.5), 7.0, 0.0) == JUMP  # 3.6 m in 1 s from the last good fix
-    assert gate.grade(GpsFix(3.0, 0, 0, 0, 0.5), 7.0, 0.0) == GOOD  # 3.6 m in 2 s
+    for stamp, easting, grade in [(0.0, 0.0, GOOD), (1.0, 3.4, GOOD),  # 2 m/s + 3 sigma = 3.5 m
+                                  (2.0, 7.0, JUMP),  # 3.6 m in 1 s from the last accepted fix
+                                  (3.0, 7.0, GOOD)]:  # 3.6 m in 2 s
+        fix = GpsFix(stamp, 0, 0, 0, 0.5)
+        assert gate.grade(fix, easting, 0.0) == grade
+        if grade == GOOD:
+            gate.accept(fix, easting, 0.0)
+    assert gate.grade(GpsFix(3.5, 0, 0, 0, 0.5), 500.0, 0.0) == JUMP
     gate.reset()
     assert gate.grade(GpsFix(3.5, 0, 0, 0, 0.5), 500.0, 0.0) == GOOD
 

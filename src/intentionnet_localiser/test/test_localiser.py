@@ -8,7 +8,7 @@ import pytest
 from walk import Walk, utm
 
 from intentionnet_common.geometry import Pose2D, wrap_angle
-from intentionnet_localiser.gps import GOOD, JUMP, POOR_COVARIANCE, DeniedZone, GpsFix
+from intentionnet_localiser.gps import GOOD, INCONSISTENT, JUMP, NO_FIX, POOR_COVARIANCE, DeniedZone, GpsFix
 from intentionnet_localiser.localiser import (
     GPS_MODE,
     ODOMETRY_MODE,
@@ -116,18 +116,53 @@ def test_a_multipath_jump_is_rejected_and_moves_nothing():
     assert walk.error() < 1.5
 
 
-def test_a_gps_outage_falls_back_to_odometry_without_a_jump():
-    walk = outdoor_walk(yaw_bias=0.01, seed=3)
+def test_sustained_multipath_is_refused_while_odometry_holds_the_pose():
+    walk = outdoor_walk(seed=7)
+    walk.walk(5.0)
+    grades = []
+    for _ in range(8):  # 8 s of fixes 15 m off, steady enough to pass the fix-to-fix speed test after a while
+        walk.walk(1.0, gps=False)
+        grades.append(walk.fix(offset=(0.0, 15.0)))
+    assert set(grades) <= {JUMP, INCONSISTENT} and INCONSISTENT in grades
+    assert walk.localiser.mode == ODOMETRY_MODE
+    assert walk.error() < 1.5
+    assert set(walk.walk(8.0)) == {GOOD} and walk.localiser.mode == GPS_MODE
+
+
+def test_no_fix_messages_count_as_bad_fixes_even_with_nan_coordinates():
+    walk = outdoor_walk(seed=8)
+    for _ in range(walk.localiser.config.gps_exit_count):
+        walk.walk(0.5, gps=False)
+        assert walk.localiser.update_gps(GpsFix(walk.time, math.nan, math.nan, -1, math.inf)) == NO_FIX
+    assert walk.localiser.mode == ODOMETRY_MODE and walk.localiser.counters.gps_nan == 0
+
+
+def test_a_gps_outage_falls_back_to_odometry_and_gps_resumes_after_the_enter_count():
+    walk = outdoor_walk(yaw_bias=0.003, seed=3)
     walk.walk(10.0, gps=False)  # receiver silent: no fixes at all
     assert walk.localiser.mode == ODOMETRY_MODE
     walk.walk(20.0, gps=False)
     drifted = walk.error()
-    assert drifted > 2.0
-    grades = walk.walk(10.0)
-    assert walk.localiser.mode == GPS_MODE and grades == [GOOD] * 10
+    assert drifted > 1.5
+    grades = walk.walk(walk.localiser.config.gps_enter_count + 0.5)
+    assert walk.localiser.mode == GPS_MODE and set(grades) == {GOOD}
+    walk.walk(3.0)
     assert walk.error() < drifted / 2
+
+
+def test_after_heavy_drift_consistent_fixes_overrule_the_pose_in_capped_steps():
+    walk = outdoor_walk(yaw_bias=0.015, seed=3)
+    walk.walk(30.0, gps=False)
+    drifted = walk.error()
+    assert drifted > 10.0  # far beyond the drift model: the first fixes look inconsistent
+    config = walk.localiser.config
+    grades = walk.walk(config.gps_reconcile_count + 0.5)
+    assert grades[:-1] == [INCONSISTENT] * (config.gps_reconcile_count - 1) and grades[-1] == GOOD
+    assert walk.localiser.mode == GPS_MODE
+    walk.walk(8.0)
+    assert walk.error() < 2.0
     # The pose slides onto GPS in capped steps instead of jumping the whole error at once.
-    assert walk.largest_step() <= walk.localiser.config.max_correction_m + 1.2 * walk.dt + 1e-9
+    assert walk.largest_step() <= config.max_correction_m + 1.2 * walk.dt + 1e-9
 
 
 def test_degraded_fixes_switch_to_odometry_after_the_exit_count():
@@ -154,14 +189,22 @@ def test_going_indoors_re_anchors_and_ignores_gps_then_outdoors_returns_to_gps()
     assert localiser.mode == ODOMETRY_MODE
     assert (localiser.pose.x, localiser.pose.y) == pytest.approx((20.0, 1.5), abs=1e-6)
     assert localiser.distance_since_anchor_m == pytest.approx(10.0)
-    east, north = utm(12.0, 3.0)
+    east, north = utm(walk.truth.x, walk.truth.y)  # out again where the walk really is
     localiser.cross_exit(parse_exit_crossed(
-        f'{{"exit": "lab_entrance", "layer": "utm", "x": {east}, "y": {north}, "yaw": null}}'))
+        f'{{"exit": "lab_entrance", "layer": "utm", "x": {east}, "y": {north}, "yaw": {walk.truth.yaw}}}'))
     assert localiser.layer == 'utm' and localiser.mode == ODOMETRY_MODE
-    assert abs(wrap_angle(localiser.pose.yaw - math.pi)) < 1e-9  # no yaw given: the heading carries over
     walk.walk(float(localiser.config.gps_enter_count))
     assert localiser.mode == GPS_MODE
     assert localiser.counters.anchors == 3
+    assert walk.error() < 1.5
+
+
+def test_an_exit_without_a_yaw_keeps_the_heading():
+    localiser = Localiser()
+    localiser.update_odometry(1.0, Pose2D(0.0, 0.0, 0.4))
+    localiser.anchor('lab_l1', Pose2D(5.0, 5.0, 2.0), std_m=0.5)
+    localiser.cross_exit(parse_exit_crossed('{"exit": "stairs", "layer": "lab_l2", "x": 1, "y": 2, "yaw": null}'))
+    assert close(localiser.pose, Pose2D(1.0, 2.0, 2.0)) and localiser.layer == 'lab_l2'
 
 
 def test_gps_is_not_used_inside_a_denied_zone_beside_a_building():

@@ -54,7 +54,7 @@ class StackMonitor:
         node.create_subscription(PoseStamped, 'localisation/pose', self.on_estimate, 50)
         node.create_subscription(Twist, 'cmd_vel', self.on_command, 50)
         node.create_subscription(String, 'intention/dlm', self.on_intention, 10)
-        node.create_subscription(String, 'localisation/mode', self.on_mode, 10)
+        node.create_subscription(String, 'localisation/mode', self.on_mode, latched)
         node.create_subscription(Path, 'plan/path', self.on_path, latched)
         node.create_subscription(DiagnosticArray, 'planner/status', self.on_planner_status, 10)
         node.create_subscription(DiagnosticArray, 'bridge/status', self.on_bridge_status, 10)

@@ -12,12 +12,13 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path as PathMsg
 from rclpy.qos import DurabilityPolicy, QoSProfile, qos_profile_sensor_data
-from sensor_msgs.msg import Image
+from sensor_msgs.msg import Image, NavSatFix
 from std_msgs.msg import String
 
 from intentionnet_common import status
 from intentionnet_common.geometry import quaternion_from_yaw
 from intentionnet_common.testing import node_processes, wait_for
+from intentionnet_planner.maplite.demo_campus import campus_latlon
 
 ROOT = Path(__file__).resolve().parents[3]
 NODE = Path(__file__).resolve().parents[1] / 'intentionnet_planner' / 'planner_node.py'
@@ -32,6 +33,7 @@ class Probe:
         self.node = rclpy.create_node('planner_probe')
         self.pose_pub = self.node.create_publisher(PoseStamped, 'localisation/pose', 10)
         self.goal_pub = self.node.create_publisher(PoseStamped, 'goal', 10)
+        self.fix_pub = self.node.create_publisher(NavSatFix, 'goal/fix', 10)
         self.words: list[str] = []
         self.crossings: list[dict] = []
         self.paths: list[PathMsg] = []
@@ -80,8 +82,9 @@ def test_planner_answers_a_goal_with_intentions_and_announces_exit_crossings():
     command = [sys.executable, str(NODE), '--ros-args', '--params-file', str(CONFIG), '-p', f'site:={DEMO}']
     try:
         with node_processes(command) as (planner,):
-            wait_for(lambda: probe.pose_pub.get_subscription_count() > 0 and probe.goal_pub.get_subscription_count() > 0
-                     and probe.words, 60.0, 'the planner to subscribe and speak', poll=probe.spin)
+            publishers = (probe.pose_pub, probe.goal_pub, probe.fix_pub)
+            wait_for(lambda: min(pub.get_subscription_count() for pub in publishers) > 0 and probe.words, 60.0,
+                     'the planner to subscribe and speak', poll=probe.spin)
             assert set(probe.words) == {'stop'}  # no goal yet
             probe.pose('lab_l2', 20.0, 19.5, np.pi)
             probe.pose('lab_l1', 29.25, 30.0, kind='goal')
@@ -110,6 +113,12 @@ def test_planner_answers_a_goal_with_intentions_and_announces_exit_crossings():
             values = probe.status_values()
             assert values['active_layer'] == 'lab_l1' and values['exit_crossed'] == 'lab_l1_stairs_w'
             assert values['intention'] == 'stop' and values['replans'] == '1'
+            fix = NavSatFix()
+            fix.latitude, fix.longitude = campus_latlon(100.0, 70.0)  # on North Walk, east of the Lab
+            probe.fix_pub.publish(fix)
+            wait_for(lambda: len(probe.paths) > 1, 20.0, 'a new plan/path for the GPS goal', poll=probe.spin)
+            frames = list(dict.fromkeys(pose.header.frame_id for pose in probe.paths[-1].poses))
+            assert frames == ['lab_l1', 'utm']
             assert planner.stop() == 0
     finally:
         probe.node.destroy_node()

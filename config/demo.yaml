@@ -1,15 +1,15 @@
 # `intentionnet demo` and `intentionnet navigate`: routes, controllers and how a run is judged.
 site: maps/demo_campus
 routes:                        # places: MAP_ID:X,Y (metres on that floor plan) or gps:LAT,LON
-  short:                       # one floor, one turn: quick enough for CI
+  short:                       # 29 m on the Lab's upper floor, one left turn: quick enough for CI
+    start: 'lab_l2:12.0,19.5'
+    goal: 'lab_l2:29.3,33.0'
+  default:                     # 367 m: down the stairs, through the linkway and the Library, out of its
+    start: 'lab_l2:10.0,19.5'  # south door and along the footpaths to the building in the south-east
+    goal: 'gps:42.0557817,-87.6749616'
+  long:                        # 568 m: the same start to the far south-east corner of the campus
     start: 'lab_l2:10.0,19.5'
-    goal: 'lab_l2:45.0,19.5'
-  default:                     # down the stairs, through the linkway to the Library, out and around
-    start: 'lab_l2:10.0,19.5'
-    goal: 'lib_l1:35.0,5.0'
-  long:                        # across the campus outdoors and back into the Lab
-    start: 'lab_l2:10.0,19.5'
-    goal: 'lab_l1:29.0,36.0'
+    goal: 'gps:42.0549613,-87.6735631'
 controllers:
   decision:
     package: intentionnet_controller

@@ -24,8 +24,8 @@ class HeadingOffsetEstimator:
     _last_odom: Pose2D | None = None
     samples: int = field(default=0)
 
-    def add(self, odom: Pose2D, easting: float, northing: float) -> float | None:
-        """Feed an accepted fix with the odometry pose at its time; return an offset sample when one is ready."""
+    def add(self, odom: Pose2D, easting: float, northing: float, fix_std: float) -> tuple[float, float] | None:
+        """Feed an accepted fix with the odometry pose at its time; return (offset, its sigma) when one is ready."""
         if self._start is None or self._last_odom is None:
             self._restart(odom, easting, northing)
             return None
@@ -39,7 +39,8 @@ class HeadingOffsetEstimator:
         if chord >= self.min_straightness * self._path_m:
             odom_track = math.atan2(odom.y - start_odom.y, odom.x - start_odom.x)
             gps_track = math.atan2(northing - start_n, easting - start_e)
-            sample = wrap_angle(gps_track - odom_track)
+            # Two fixes of sigma s, a chord c apart: the track direction is good to about sqrt(2) s / c.
+            sample = (wrap_angle(gps_track - odom_track), math.sqrt(2.0) * fix_std / chord)
             self.samples += 1
         self._restart(odom, easting, northing)
         return sample

@@ -46,9 +46,10 @@ class LocaliserConfig:
     gps_exit_count: int = 3
     gps_timeout_s: float = 3.0
     odom_drift_fraction: float = 0.05
-    heading_baseline_m: float = 5.0
+    heading_baseline_m: float = 8.0
     heading_min_straightness: float = 0.95
-    heading_gain: float = 0.5
+    heading_std_rad: float = 0.2
+    yaw_drift_rad_per_m: float = 0.0005
     max_correction_m: float = 3.0
     innovation_slack_m: float = 2.0
     gps_reconcile_count: int = 10
@@ -137,6 +138,7 @@ class Localiser:
         self.layer: str | None = None
         self.mode = ODOMETRY_MODE
         self.position_std_m = math.inf
+        self.heading_std_rad = math.inf
         self.distance_since_anchor_m = 0.0
         self.last_fix_quality = 'none'
         self.last_fix_std_m = math.inf
@@ -200,6 +202,7 @@ class Localiser:
             return True
         self.distance_since_anchor_m += step
         self.position_std_m += self.config.odom_drift_fraction * step
+        self.heading_std_rad += self.config.yaw_drift_rad_per_m * step
         self._check_gps_timeout(stamp)
         return True
 
@@ -233,7 +236,7 @@ class Localiser:
         if self.mode == GPS_MODE and self._odom is not None:
             self.counters.gps_accepted += 1
             self._correct_position(easting, northing, fix.horizontal_std_m)
-            self._correct_heading(easting, northing)
+            self._correct_heading(easting, northing, fix.horizontal_std_m)
         return quality
 
     # -- internals --------------------------------------------------------------------------
@@ -260,6 +263,7 @@ class Localiser:
         self._odom_to_layer = pending.pose.compose(self._odom.inverse())
         self.layer = pending.layer
         self.position_std_m = pending.std_m
+        self.heading_std_rad = self.config.heading_std_rad
         self.distance_since_anchor_m = 0.0
         self.counters.anchors += 1
         self.gate.reset()
@@ -335,13 +339,17 @@ class Localiser:
         updated_var = fix_std ** 2 if math.isinf(predicted_var) else (1.0 - gain) * predicted_var
         self.position_std_m = math.sqrt(updated_var) + (1.0 - scale) * wanted
 
-    def _correct_heading(self, easting: float, northing: float) -> None:
-        """Rotate the odometry-to-UTM transform towards a measured offset, keeping the position."""
-        sample = self.heading.add(self._odom, easting, northing)
-        if sample is None:
+    def _correct_heading(self, easting: float, northing: float, fix_std: float) -> None:
+        """Rotate the odometry-to-UTM transform towards a measured offset by a Kalman gain, keeping the position."""
+        measured = self.heading.add(self._odom, easting, northing, fix_std)
+        if measured is None:
             return
+        sample, sample_std = measured
         t = self._odom_to_layer
-        yaw = wrap_angle(t.yaw + self.config.heading_gain * wrap_angle(sample - t.yaw))
+        variance = self.heading_std_rad ** 2
+        gain = 1.0 if math.isinf(variance) else variance / (variance + sample_std ** 2)
+        yaw = wrap_angle(t.yaw + gain * wrap_angle(sample - t.yaw))
+        self.heading_std_rad = sample_std if math.isinf(variance) else math.sqrt((1.0 - gain) * variance)
         pose = self.pose
         rotated = Pose2D(0.0, 0.0, yaw).compose(Pose2D(self._odom.x, self._odom.y, 0.0))
         self._odom_to_layer = Pose2D(pose.x - rotated.x, pose.y - rotated.y, yaw)

@@ -45,7 +45,8 @@ PARAMS = {
                                 0.5, 100.0),
     'heading_min_straightness': Param(_D.heading_min_straightness, 'chord / path length for a straight stretch',
                                       0.5, 1.0),
-    'heading_gain': Param(_D.heading_gain, 'share of a measured heading offset applied at once', 0.0, 1.0),
+    'heading_std_rad': Param(_D.heading_std_rad, 'sigma of the heading given with an anchor', 0.0, 4.0),
+    'yaw_drift_rad_per_m': Param(_D.yaw_drift_rad_per_m, 'odometry heading drift per metre walked', 0.0, 1.0),
     'max_correction_m': Param(_D.max_correction_m, 'largest position correction by one fix (blend)', 0.01, 100.0),
     'innovation_slack_m': Param(_D.innovation_slack_m, 'a fix further from the pose than jump_sigma combined '
                                 'sigmas plus this is inconsistent (sustained multipath)', 0.0, 100.0),
@@ -163,6 +164,7 @@ class LocaliserNode(Node):
                   'position_std_m': f'{loc.position_std_m:.2f}', 'gps_quality': loc.last_fix_quality,
                   'gps_horizontal_std_m': f'{loc.last_fix_std_m:.2f}', 'odometry_age_s': f'{age:.2f}',
                   'heading_offset_rad': '' if loc.heading_offset is None else f'{loc.heading_offset:.4f}',
+                  'heading_std_rad': f'{loc.heading_std_rad:.4f}',
                   'bad_exit_messages': self.bad_exit_messages, **vars(loc.counters)}
         self.status_pub.publish(status.make_status(self, level, message, values))
 

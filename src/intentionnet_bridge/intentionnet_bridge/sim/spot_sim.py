@@ -200,11 +200,27 @@ class SpotSim:
         world.data.mocap_quat[mocap] = (math.cos(pose.yaw / 2), 0.0, 0.0, math.sin(pose.yaw / 2))
         mujoco.mj_kinematics(world.model, world.data)
         mujoco.mj_camlight(world.model, world.data)
+        hidden = world.cull_ids[~self._in_view(pose)]
+        world.model.geom_rgba[hidden, 3] = 0.0  # MuJoCo skips invisible geoms: meshes behind the cameras
         images = []
         for name in CAMERA_NAMES:
             self._renderer.update_scene(world.data, camera=name, scene_option=self._scene_option)
             images.append(self._renderer.render())
+        world.model.geom_rgba[hidden, 3] = 1.0
         return images[0], images[1], images[2]
+
+    def _in_view(self, pose: Pose2D) -> np.ndarray:
+        """Which wall meshes (bounding circles) the three cameras' joint horizontal view can reach."""
+        cameras = self.world.config['cameras']
+        x = pose.x + cameras['forward_m'] * math.cos(pose.yaw)
+        y = pose.y + cameras['forward_m'] * math.sin(pose.yaw)
+        circles = self.world.cull_circles
+        dx, dy = circles[:, 0] - x, circles[:, 1] - y
+        distance = np.hypot(dx, dy)
+        half_view = math.radians(cameras['yaw_deg'] + cameras['hfov_deg'] / 2)
+        bearing = np.abs((np.arctan2(dy, dx) - pose.yaw + math.pi) % (2 * math.pi) - math.pi)
+        spread = np.arcsin(np.clip(circles[:, 2] / np.maximum(distance, 1e-9), 0.0, 1.0))
+        return (distance <= circles[:, 2]) | (bearing <= half_view + spread)
 
     def scan(self) -> Scan:
         """Ray-cast ranges against the walls and obstacles of the current layer."""

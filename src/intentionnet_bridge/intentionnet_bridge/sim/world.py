@@ -17,7 +17,7 @@ from intentionnet_bridge.sim.appearance import (
     make_lighting,
     make_texture,
 )
-from intentionnet_bridge.sim.collision import CollisionGrid
+from intentionnet_bridge.sim.collision import CollisionGrid, transform_points
 from intentionnet_bridge.sim.meshes import MeshData, extrude_segments, wall_segments
 from intentionnet_bridge.sim.scenario import Obstacle, load_scenario
 from intentionnet_bridge.sim.sensors import GpsReference
@@ -78,6 +78,9 @@ class SimWorld:
     layer_exits: list[tuple[str, str, float, float]] = field(default_factory=list)   # outdoors exits: id, map, x, y
     gps: Any = None           # GpsReference, or None where the world has no GPS
     version: int = 0          # bumped on every recompile, so renderers know to rebuild
+    mesh_bounds: dict[str, tuple[float, float, float]] = field(default_factory=dict)  # geom -> world x, y, radius
+    cull_ids: np.ndarray = field(default_factory=lambda: np.zeros(0, int), repr=False)
+    cull_circles: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)), repr=False)
     _spec: mujoco.MjSpec | None = field(default=None, repr=False)
     model: mujoco.MjModel | None = field(default=None, repr=False)
     data: mujoco.MjData | None = field(default=None, repr=False)
@@ -177,6 +180,8 @@ class SimWorld:
         self.model.vis.map.znear = 0.03 / extent
         self.model.vis.map.zfar = 150.0 / extent
         self.data = mujoco.MjData(self.model)
+        self.cull_ids = np.array([self.model.geom(name).id for name in self.mesh_bounds], int)
+        self.cull_circles = np.array(list(self.mesh_bounds.values()), float).reshape(-1, 3)
         for obstacle in self.obstacles.values():
             self._place_obstacle(obstacle)
         self.version += 1
@@ -218,11 +223,15 @@ class WorldBuilder:
         if mesh.empty:
             return
         name = self._name('mesh')
+        world_xy = transform_points(mesh.vertices[:, :2], to_world.x, to_world.y, to_world.yaw)
+        low, high = world_xy.min(axis=0), world_xy.max(axis=0)
+        centre = (low + high) / 2
+        self.world.mesh_bounds[name] = (float(centre[0]), float(centre[1]), float(np.linalg.norm(high - centre)))
         self.spec.add_mesh(name=name, uservert=mesh.vertices.astype(np.float32).ravel().tolist(),
                            userface=mesh.faces.ravel().tolist(),
                            usertexcoord=mesh.texcoords.astype(np.float32).ravel().tolist(),
                            inertia=mujoco.mjtMeshInertia.mjMESH_INERTIA_SHELL)
-        self.spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_MESH, meshname=name, material=material,
+        self.spec.worldbody.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_MESH, meshname=name, material=material,
                                      pos=[to_world.x, to_world.y, z], quat=_yaw_quat(to_world.yaw),
                                      contype=0, conaffinity=0)
 

@@ -23,6 +23,7 @@ setup(
             'generate = intentionnet_eval.imitation.generate_command:register',
             'dagger = intentionnet_eval.imitation.dagger_command:register',
             'evaluate-policy = intentionnet_eval.imitation.evaluate_command:register',
+            'eval = intentionnet_eval.eval_command:register',
         ],
     },
 )

@@ -1,0 +1,296 @@
+"""One closed-loop trial in the simulator, faster than real time and without ROS.
+
+The planner side (its route, its maps, the believed pose) may differ from the world (a scaled or
+sketched map, drifting odometry): the route and intentions come from what the planner knows,
+while interventions, success and distances are judged on a reference path in the true world.
+A collision or 5 s without progress is an intervention: the robot is put back on the reference
+path a little ahead (past whatever blocked it) and the run goes on.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+
+from intentionnet_common.geometry import Pose2D
+from intentionnet_eval.intervention import InterventionMonitor, InterventionPolicy
+from intentionnet_eval.metrics import RunMetrics, summarise_run
+from intentionnet_eval.suites.drivers import Observation
+
+
+@dataclass(frozen=True)
+class TrialSettings:
+    """Limits and the intervention rule of a trial (config/eval.yaml `trial`)."""
+
+    goal_radius_m: float = 1.0
+    min_speed_mps: float = 0.2        # time limit = reference length / min_speed + slack
+    time_slack_s: float = 60.0
+    stuck_time_s: float = 5.0
+    stuck_radius_m: float = 0.3
+    resume_ahead_m: float = 1.0
+    lpe_size_px: int = 64
+    lpe_width_m: float = 20.0
+
+
+@dataclass(frozen=True)
+class ReferenceLeg:
+    """A stretch of the route in the true world, on one layer (what a human would put the robot back on)."""
+
+    layer: str
+    polyline: np.ndarray
+
+
+class Localisation(Protocol):
+    """Where the robot believes it is, in the planner's frames."""
+
+    def reset(self, sim) -> None: ...
+    def estimate(self, sim) -> tuple[str, Pose2D]: ...
+    def after_step(self, sim, info) -> None: ...
+    def after_teleport(self, sim, odometry_before: Pose2D) -> None: ...
+
+
+class ScenarioAgent(Protocol):
+    """Something in the world that acts during a trial (an adversarial pedestrian, a row of bins)."""
+
+    def reset(self, sim) -> None: ...
+    def before_step(self, sim) -> None: ...
+    def after_step(self, sim, info) -> None: ...
+    def summary(self) -> dict[str, Any]: ...
+
+
+class TruthLocalisation:
+    """Perfect localisation on a correct map (the paper's simulation and its LiDAR-localised runs)."""
+
+    def reset(self, sim) -> None:
+        """Nothing to set up."""
+
+    def estimate(self, sim) -> tuple[str, Pose2D]:
+        """The true layer and pose."""
+        layer, pose, _ = sim.ground_truth()
+        return layer, pose
+
+    def after_step(self, sim, info) -> None:
+        """Nothing to integrate."""
+
+    def after_teleport(self, sim, odometry_before: Pose2D) -> None:
+        """The truth follows the robot by itself."""
+
+
+class OdometryLocalisation:
+    """The project's localiser on odometry alone: anchored at the start (and at every Exit) in the planner's frame."""
+
+    def __init__(self, start_layer: str, start_pose: Pose2D, exits: dict[str, tuple[str, float, float]]):
+        self.start_layer, self.start_pose, self.exits = start_layer, start_pose, exits
+
+    def reset(self, sim) -> None:
+        """A fresh localiser, told where the robot starts on the planner's map."""
+        from intentionnet_localiser.localiser import Localiser
+
+        self.localiser = Localiser()
+        self.localiser.anchor(self.start_layer, self.start_pose, 0.5)
+        self.localiser.update_odometry(sim.time, sim.odometry()[0])
+        self._stamp = sim.time
+
+    def estimate(self, sim) -> tuple[str, Pose2D]:
+        """The localiser's layer and pose."""
+        return self.localiser.layer, self.localiser.pose
+
+    def after_step(self, sim, info) -> None:
+        """Feed odometry; re-anchor at an Exit the robot has just gone through."""
+        self._feed(sim)
+        crossed = None
+        if info.portal is not None:
+            crossed = info.portal[1]
+        elif info.layer_change is not None:
+            crossed = self._nearest_exit(info.layer_change[1], sim)
+        if crossed is not None and crossed in self.exits:
+            from intentionnet_localiser.localiser import ExitCrossing
+
+            layer, x, y = self.exits[crossed]
+            self.localiser.cross_exit(ExitCrossing(crossed, layer, x, y, None))
+            self._feed(sim)
+
+    def after_teleport(self, sim, odometry_before: Pose2D) -> None:
+        """Odometry saw the hand-made move as if walked: apply it at once (not as an odometry reset)."""
+        moved = self.localiser.pose.compose(odometry_before.between(sim.odometry()[0]))
+        self.localiser.anchor(self.localiser.layer, moved, self.localiser.position_std_m)
+        self._feed(sim)
+
+    def _feed(self, sim) -> None:
+        """One odometry reading, with a strictly increasing stamp."""
+        self._stamp = max(sim.time, self._stamp + 1e-3)
+        self.localiser.update_odometry(self._stamp, sim.odometry()[0])
+
+    def _nearest_exit(self, layer: str, sim) -> str | None:
+        """The planner Exit on `layer` closest to where the robot now believes it is."""
+        pose = self.localiser.pose
+        candidates = [(math.hypot(x - pose.x, y - pose.y), exit_id) for exit_id, (exit_layer, x, y)
+                      in self.exits.items() if exit_layer == layer]
+        return min(candidates)[1] if candidates else None
+
+
+@dataclass
+class TrialResult:
+    """One trial: its metrics, what the agents counted and the samples the plots need."""
+
+    metrics: RunMetrics
+    reached: bool
+    collisions: int
+    wall_time_s: float
+    agents: dict[str, Any]
+    layers: list[str]
+    true_xy: np.ndarray            # layer frame
+    world_xy: np.ndarray
+    believed_xy: np.ndarray
+    interventions_at: list[tuple[float, float]] = field(default_factory=list)
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-ready scalars."""
+        return {**self.metrics.to_dict(), 'reached': self.reached, 'collisions': self.collisions,
+                'wall_time_s': round(self.wall_time_s, 2), **self.agents}
+
+
+@dataclass
+class PlannerSide:
+    """What the planner knows: its route, its maps (for LPE images) and its configuration."""
+
+    route: Any
+    grids: dict[str, Any]
+    config: Any
+
+
+def run_trial(sim, planner: PlannerSide, reference: Sequence[ReferenceLeg], start: Pose2D, driver,
+              localisation: Localisation, settings: TrialSettings,
+              agents: Sequence[ScenarioAgent] = ()) -> TrialResult:
+    """Drive from `start` (true frame, first reference layer) until the true goal, the time limit, or forever stuck."""
+    from intentionnet_planner.intentions.tracker import IntentionTracker
+
+    policy = InterventionPolicy(settings.stuck_time_s, settings.stuck_radius_m, settings.resume_ahead_m)
+    monitors = [InterventionMonitor(leg.polyline, policy) for leg in reference]
+    length = sum(float(np.linalg.norm(np.diff(leg.polyline, axis=0), axis=1).sum()) for leg in reference)
+    limit_s = length / settings.min_speed_mps + settings.time_slack_s
+    goal_layer, goal = reference[-1].layer, reference[-1].polyline[-1]
+    sim.reset(reference[0].layer, start)
+    localisation.reset(sim)
+    for agent in agents:
+        agent.reset(sim)
+    driver.reset()
+    tracker = IntentionTracker(planner.route, planner.config)
+    dt = float(sim.config['dt_s'])
+    log = _Samples()
+    leg_index, collisions, reached = 0, 0, False
+    wall_start = time.monotonic()
+    while sim.time < limit_s:
+        true_layer, true_pose, _ = sim.ground_truth()
+        if true_layer == goal_layer and math.dist((true_pose.x, true_pose.y), goal) < settings.goal_radius_m:
+            reached = True
+            break
+        layer, pose = localisation.estimate(sim)
+        word = tracker.update(layer, pose.x, pose.y).word
+        obs = _observe(sim, planner, driver.needs, settings, layer, pose, word, tracker.leg.path, log, dt)
+        linear, angular = driver.act(obs)
+        for agent in agents:
+            agent.before_step(sim)
+        info = sim.step(float(linear), float(angular))
+        localisation.after_step(sim, info)
+        for agent in agents:
+            agent.after_step(sim, info)
+        collisions += int(info.collision)
+        log.add(sim, info, pose, linear, angular)
+        if leg_index + 1 < len(reference) and info.layer != reference[leg_index].layer \
+                and info.layer == reference[leg_index + 1].layer:
+            leg_index += 1
+        if info.layer != reference[leg_index].layer:
+            continue
+        reset = monitors[leg_index].update(info.time, info.pose, info.collision)
+        if reset is not None:
+            _intervene(sim, monitors[leg_index], reference[leg_index], reset, localisation, driver, log)
+    interventions = sum(m.count for m in monitors)
+    metrics = summarise_run(reached and interventions == 0, interventions, np.asarray(log.times),
+                            log.world_xy_array(), np.asarray(log.linear), np.asarray(log.angular))
+    return TrialResult(metrics, reached, collisions, time.monotonic() - wall_start,
+                       {k: v for agent in agents for k, v in agent.summary().items()}, log.layers,
+                       np.asarray(log.true_xy).reshape(-1, 2), log.world_xy_array(),
+                       np.asarray(log.believed_xy).reshape(-1, 2), log.interventions)
+
+
+def _observe(sim, planner: PlannerSide, needs: frozenset[str], settings: TrialSettings, layer: str, pose: Pose2D,
+             word: str, leg_path: np.ndarray, log: _Samples, dt: float) -> Observation:
+    """Compute only what the driver uses (rendering and LPE images cost the most)."""
+    images = sim.render() if 'images' in needs else None
+    scan = None
+    if 'scan' in needs:
+        reading = sim.scan()
+        scan = (reading.angle_min + reading.angle_increment * np.arange(len(reading.ranges)), reading.ranges)
+    lpe = None
+    if 'lpe' in needs:
+        from intentionnet_planner.intentions.lpe import render_lpe
+
+        past = np.asarray(log.believed_xy[-200:]).reshape(-1, 2)
+        lpe = render_lpe(planner.grids.get(layer), pose, past, leg_path, size_px=settings.lpe_size_px,
+                         width_m=settings.lpe_width_m)
+    return Observation(sim.time, dt, layer, pose, word, leg_path, images, lpe, scan)
+
+
+def _intervene(sim, monitor: InterventionMonitor, leg: ReferenceLeg, reset: Pose2D, localisation: Localisation,
+               driver, log: _Samples) -> None:
+    """Put the robot back on the reference path where it fits (past an obstacle in the way), facing along it."""
+    pose = free_pose_along(sim, leg, monitor.nearest_arclength(np.array([reset.x, reset.y])), reset)
+    odometry_before = sim.odometry()[0]
+    sim.teleport(leg.layer, pose)
+    localisation.after_teleport(sim, odometry_before)
+    log.interventions.append((pose.x, pose.y))
+    driver.intervened(localisation.estimate(sim)[1])
+
+
+def free_pose_along(sim, leg: ReferenceLeg, s: float, first: Pose2D, step_m: float = 0.25,
+                    max_ahead_m: float = 6.0) -> Pose2D:
+    """The first collision-free pose on the reference path from `first` onwards (a human walks it past the block)."""
+    if sim.collision_at(leg.layer, first) is None:
+        return first
+    path = leg.polyline
+    cumulative = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+    for ahead in np.arange(step_m, max_ahead_m + 1e-9, step_m):
+        at = min(s + ahead, cumulative[-1])
+        x, y = np.interp(at, cumulative, path[:, 0]), np.interp(at, cumulative, path[:, 1])
+        index = int(np.clip(np.searchsorted(cumulative, at) - 1, 0, len(path) - 2))
+        heading = math.atan2(*(path[index + 1] - path[index])[::-1])
+        for offset in (0.0, 0.4, -0.4):
+            candidate = Pose2D(float(x), float(y), heading + offset)
+            if sim.collision_at(leg.layer, candidate) is None:
+                return candidate
+    raise RuntimeError(f'no free pose within {max_ahead_m} m ahead on the reference path of layer {leg.layer!r}')
+
+
+class _Samples:
+    """What is logged every step."""
+
+    def __init__(self) -> None:
+        self.times: list[float] = []
+        self.layers: list[str] = []
+        self.true_xy: list[tuple[float, float]] = []
+        self.world_xy: list[tuple[float, float]] = []
+        self.believed_xy: list[tuple[float, float]] = []
+        self.linear: list[float] = []
+        self.angular: list[float] = []
+        self.interventions: list[tuple[float, float]] = []
+
+    def add(self, sim, info, believed: Pose2D, linear: float, angular: float) -> None:
+        """One step."""
+        world = sim.world_pose()
+        self.times.append(info.time)
+        self.layers.append(info.layer)
+        self.true_xy.append((info.pose.x, info.pose.y))
+        self.world_xy.append((world.x, world.y))
+        self.believed_xy.append((believed.x, believed.y))
+        self.linear.append(float(linear))
+        self.angular.append(float(angular))
+
+    def world_xy_array(self) -> np.ndarray:
+        """World-frame positions (N x 2)."""
+        return np.asarray(self.world_xy, dtype=float).reshape(-1, 2)

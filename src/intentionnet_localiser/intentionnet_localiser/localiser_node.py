@@ -74,7 +74,7 @@ class LocaliserNode(Node):
         self.create_subscription(NavSatFix, 'gps/fix', self.on_fix, qos_profile_sensor_data)
         self.create_subscription(String, 'plan/exit_crossed', self.on_exit_crossed, 10)
         self.create_subscription(PoseWithCovarianceStamped, 'initialpose', self.on_initial_pose, 10)
-        self.started = self.now()
+        self.started: float | None = None  # set on the first status tick: a sim clock reads 0 until /clock comes
         self.last_odometry: float | None = None
         self.bad_exit_messages = 0
         self.published_mode: str | None = None
@@ -90,7 +90,9 @@ class LocaliserNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def odometry_age(self) -> float:
-        """Seconds since the last odometry arrived (since start when none has)."""
+        """Seconds since the last odometry arrived (since the first status tick when none has)."""
+        if self.started is None:
+            self.started = self.now()
         return self.now() - (self.last_odometry if self.last_odometry is not None else self.started)
 
     def on_odometry(self, msg: Odometry) -> None:

@@ -2,10 +2,12 @@
 
 The pose in the current layer is `odom_to_layer ⊕ odometry`: odometry increments composed in
 SE(2) onto the last anchor. Re-anchoring (initial pose, an Exit crossed) resets that transform.
-Outdoors in layer `utm`, good GPS fixes correct its translation with a gain that weighs the
-drift accumulated since the last correction against the fix's own uncertainty (so the pose
-never jumps further than the evidence supports), and straight stretches of GPS track correct
-its rotation (the heading offset between odometry yaw and UTM).
+Outdoors in layer `utm`, fixes that pass the gates (receiver status, covariance, a speed-gated
+jump test between fixes, an innovation gate against the pose) switch to GPS mode with hysteresis
+and correct the translation with a gain that weighs the drift accumulated since the last
+correction against the fix's own uncertainty, capped per fix (so the pose never jumps further
+than the evidence supports); straight stretches of GPS track correct its rotation (the heading
+offset between odometry yaw and UTM).
 """
 
 from __future__ import annotations
@@ -257,6 +259,7 @@ class Localiser:
         self.heading.reset()
 
     def _apply_pending(self) -> None:
+        """Make the waiting anchor the pose now: a fresh transform, sigmas, distance and GPS state."""
         pending, self._pending = self._pending, None
         if pending is None:
             return
@@ -283,6 +286,7 @@ class Localiser:
                 self._set_mode(ODOMETRY_MODE)
 
     def _set_mode(self, mode: str) -> None:
+        """Switch modes; a heading stretch never spans a switch."""
         if mode != self.mode:
             self.mode = mode
             self.heading.reset()

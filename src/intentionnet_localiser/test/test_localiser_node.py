@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from nav_msgs.msg import Odometry
 from pyproj import Transformer
 from rclpy.qos import DurabilityPolicy, QoSProfile
@@ -147,6 +147,33 @@ def test_odometry_in_poses_out_exit_reanchoring_gps_mode_and_timeout(probe):
         probe.wait(lambda: len(probe.statuses) >= statuses + 3, 'three more statuses')
         assert len(probe.poses) == poses  # no poses without odometry
         assert probe.last_status()[0] == status.ERROR
+        assert node.stop() == 0
+
+
+def test_initialpose_places_the_robot_in_the_layer_of_its_frame_id(probe):
+    initial = probe.node.create_publisher(PoseWithCovarianceStamped, 'initialpose', 10)
+    command = [sys.executable, str(NODE), '--ros-args', '--params-file', str(CONFIG), '-p', 'status_rate_hz:=5.0']
+    with node_processes(command) as (node,):
+        probe.wait(lambda: probe.odom.get_subscription_count() > 0 and initial.get_subscription_count() > 0,
+                   'the localiser to subscribe', 30.0)
+        wait_for(lambda: probe.statuses, 10.0, 'a status', poll=lambda: probe.walk(1))
+        level, message, _ = probe.last_status()
+        assert level == status.WARN and 'initial pose' in message and not probe.poses
+        msg = PoseWithCovarianceStamped()
+        msg.header.frame_id = 'lab_l2'
+        msg.pose.pose.position.x, msg.pose.pose.position.y = 7.0, -1.0
+        o = msg.pose.pose.orientation
+        o.x, o.y, o.z, o.w = quaternion_from_yaw(math.pi)
+        msg.pose.covariance[0] = msg.pose.covariance[7] = 0.09
+        initial.publish(msg)
+        wait_for(lambda: probe.poses, 10.0, 'a pose after initialpose', poll=lambda: probe.walk(1, step_m=0.0))
+        probe.walk(20)  # 1 m forward, facing -x
+        probe.wait(lambda: probe.poses[-1].pose.position.x < 6.001, 'the pose to follow the odometry')
+        pose = probe.poses[-1]
+        assert pose.header.frame_id == 'lab_l2'
+        assert (pose.pose.position.x, pose.pose.position.y) == pytest.approx((6.0, -1.0), abs=1e-6)
+        wait_for(lambda: probe.last_status()[2]['position_std_m'] == '0.35', 10.0, 'sigma 0.3 m + 5% of 1 m',
+                 poll=lambda: probe.walk(1, step_m=0.0))
         assert node.stop() == 0
 
 

@@ -16,12 +16,13 @@ class CommandWatchdog:
     def __post_init__(self) -> None:
         self._command = STOP
         self._stamp: float | None = None
+        self.last_command_at: float | None = None  # never cleared: when the newest command came
         self.timeouts = 0
 
     def command(self, forward: float, lateral: float, angular: float, now: float) -> None:
         """A new command arrived at time `now` (seconds, any monotonic clock)."""
         self._command = (float(forward), float(lateral), float(angular))
-        self._stamp = now
+        self._stamp = self.last_command_at = now
 
     def current(self, now: float) -> tuple[float, float, float]:
         """The command to execute now: the latest one, or stop once it is older than the timeout."""

@@ -78,9 +78,8 @@ def test_sensors_watchdog_and_teleport(bridge):
     assert moving.pose.pose.position.x > start_x + 0.3 and moving.twist.twist.linear.x > 0.3
     # commands stop: within the 0.25 s watchdog plus the deceleration, the robot stands still
     sim = node.driver.sim
-    stopped_at = sim.time
     wait_for(lambda: sim.velocity[0] < 0.05, 10, 'the robot to stop', spin)
-    assert sim.time - stopped_at < 0.25 + 1.0 / 1.5 + 0.3
+    assert sim.time - node.watchdog.last_command_at < 0.25 + 1.0 / 1.5 + 0.3
     wait_for(lambda: received['truth'][-1].twist.twist.linear.x < 1e-3, 10, 'ground truth at rest', spin)
     wait_for(lambda: int(status_values(received['status'][-1])['watchdog_timeouts']) >= 1, 5, 'status', spin)
     assert received['clock'][-1].clock.sec > received['clock'][0].clock.sec

@@ -36,24 +36,25 @@ def wall_segments(blocked: np.ndarray, resolution: float, origin: tuple[float, f
     tolerance_cells = max(tolerance_m / resolution, 0.5)
     pieces = []
     for contour in find_contours(padded.astype(np.float32), 0.5):
-        simplified = approximate_polygon(contour, tolerance_cells)
-        if len(simplified) < 2:
-            continue
-        xy = np.column_stack([origin[0] + (simplified[:, 1] - 0.5) * resolution,
-                              origin[1] + (simplified[:, 0] - 0.5) * resolution])
-        segments = np.column_stack([xy[:-1], xy[1:]])
-        segments = segments[np.any(segments[:, :2] != segments[:, 2:], axis=1)]
-        if len(segments) and _free_on_right(segments, padded, resolution, origin):
-            segments = segments[::-1][:, [2, 3, 0, 1]]
-        pieces.append(segments)
+        if _free_on_right(_to_segments(contour, resolution, origin), padded, resolution, origin):
+            contour = contour[::-1]  # decided on the exact outline, before simplifying moves it
+        segments = _to_segments(approximate_polygon(contour, tolerance_cells), resolution, origin)
+        pieces.append(segments[np.any(segments[:, :2] != segments[:, 2:], axis=1)])
     return np.concatenate(pieces) if pieces else np.zeros((0, 4))
+
+
+def _to_segments(contour: np.ndarray, resolution: float, origin: tuple[float, float]) -> np.ndarray:
+    """Consecutive (row, col) points of the padded grid as world segments (K x 4)."""
+    xy = np.column_stack([origin[0] + (contour[:, 1] - 0.5) * resolution,
+                          origin[1] + (contour[:, 0] - 0.5) * resolution])
+    return np.column_stack([xy[:-1], xy[1:]])
 
 
 def _free_on_right(segments: np.ndarray, padded: np.ndarray, resolution: float, origin: tuple[float, float]) -> bool:
     """Whether most probes just left of the segments' midpoints are blocked (the contour runs the wrong way)."""
     direction = segments[:, 2:] - segments[:, :2]
     left = np.column_stack([-direction[:, 1], direction[:, 0]]) / np.linalg.norm(direction, axis=1)[:, None]
-    probes = (segments[:, :2] + segments[:, 2:]) / 2 + 0.4 * resolution * left
+    probes = (segments[:, :2] + segments[:, 2:]) / 2 + 0.25 * resolution * left
     cols = np.clip(np.floor((probes[:, 0] - origin[0]) / resolution).astype(int) + 1, 0, padded.shape[1] - 1)
     rows = np.clip(np.floor((probes[:, 1] - origin[1]) / resolution).astype(int) + 1, 0, padded.shape[0] - 1)
     return padded[rows, cols].mean() > 0.5
@@ -77,7 +78,7 @@ def extrude_segments(segments: np.ndarray, height: float, z0: float, texture_met
         np.column_stack([u0, zeros]), np.column_stack([u1, zeros]),
         np.column_stack([u1, v1]), np.column_stack([u0, v1])], axis=1).reshape(-1, 2)
     base = (np.arange(count) * 4)[:, None]
-    faces = np.concatenate([base + [0, 1, 2], base + [0, 2, 3]], axis=1).reshape(-1, 3)
+    faces = np.concatenate([base + [0, 2, 1], base + [0, 3, 2]], axis=1).reshape(-1, 3)  # normal: to the left
     return MeshData(vertices, faces.astype(np.int32), texcoords)
 
 
@@ -88,18 +89,22 @@ def prism(polygon: shapely.Polygon, height: float, z0: float, texture_metres: fl
     # Walls face outwards: the outside must lie on each segment's left, so walk the rings backwards.
     segments = np.concatenate([np.column_stack([ring[1:], ring[:-1]]) for ring in rings])
     sides = extrude_segments(segments, height, z0, texture_metres)
-    triangles = shapely.constrained_delaunay_triangles(polygon)
-    roof = [np.asarray(tri.exterior.coords)[:3] for tri in shapely.get_parts(triangles)]
-    if not roof:
-        return sides
-    roof_xy = np.concatenate(roof)
-    roof_vertices = np.column_stack([roof_xy, np.full(len(roof_xy), z0 + height)])
-    roof_faces = np.arange(len(roof_xy)).reshape(-1, 3)
+    return merge([sides, flat_polygon(polygon, z0 + height, texture_metres)])
+
+
+def flat_polygon(polygon, z: float, texture_metres: float) -> MeshData:
+    """A horizontal triangulated surface facing up (roofs, walkways), UVs in texture repeats."""
+    triangles = [np.asarray(t.exterior.coords)[:3] for part in shapely.get_parts(polygon)
+                 for t in shapely.get_parts(shapely.constrained_delaunay_triangles(part))]
+    if not triangles:
+        return merge([])
+    xy = np.concatenate(triangles)
+    faces = np.arange(len(xy)).reshape(-1, 3)
     # Delaunay triangles can come either way round: make each counter-clockwise (normal up).
-    a, b, c = roof_xy[roof_faces[:, 0]], roof_xy[roof_faces[:, 1]], roof_xy[roof_faces[:, 2]]
+    a, b, c = xy[faces[:, 0]], xy[faces[:, 1]], xy[faces[:, 2]]
     clockwise = ((b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0]) < 0
-    roof_faces[clockwise] = roof_faces[clockwise][:, [0, 2, 1]]
-    return merge([sides, MeshData(roof_vertices, roof_faces.astype(np.int32), roof_xy / texture_metres)])
+    faces[clockwise] = faces[clockwise][:, [0, 2, 1]]
+    return MeshData(np.column_stack([xy, np.full(len(xy), z)]), faces.astype(np.int32), xy / texture_metres)
 
 
 def merge(meshes: list[MeshData]) -> MeshData:

@@ -15,7 +15,7 @@ import shapely.affinity
 
 from intentionnet_bridge.sim.appearance import GROUND_STYLES, WALL_STYLES, make_texture
 from intentionnet_bridge.sim.collision import CollisionGrid
-from intentionnet_bridge.sim.meshes import MeshData, merge, prism
+from intentionnet_bridge.sim.meshes import MeshData, flat_polygon, merge, prism
 from intentionnet_bridge.sim.scenario import load_scenario
 from intentionnet_bridge.sim.sensors import GpsReference
 from intentionnet_bridge.sim.world import Layer, WorldBuilder, WorldError, _blocked_cells
@@ -90,20 +90,6 @@ def _stamp_floor_plan(blocked: np.ndarray, origin: tuple[float, float], resoluti
     local = CollisionGrid(tuple(grid.origin), float(grid.resolution), occupied, outside_blocked=False)
     hits = local.hits(np.column_stack([(c * dx + s * dy).ravel(), (-s * dx + c * dy).ravel()])).reshape(rows.shape)
     blocked[r0:r1, c0:c1] |= hits
-
-
-def _flat_mesh(polygon, z: float, texture_metres: float) -> MeshData:
-    """A horizontal triangulated surface (walkways) facing up."""
-    triangles = [np.asarray(t.exterior.coords)[:3] for part in shapely.get_parts(polygon)
-                 for t in shapely.get_parts(shapely.constrained_delaunay_triangles(part))]
-    if not triangles:
-        return merge([])
-    xy = np.concatenate(triangles)
-    faces = np.arange(len(xy)).reshape(-1, 3)
-    a, b, c = xy[faces[:, 0]], xy[faces[:, 1]], xy[faces[:, 2]]
-    clockwise = ((b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0]) < 0
-    faces[clockwise] = faces[clockwise][:, [0, 2, 1]]
-    return MeshData(np.column_stack([xy, np.full(len(xy), z)]), faces.astype(np.int32), xy / texture_metres)
 
 
 def build_site_world(cls, site, scenario, seed: int, config: dict[str, Any]):
@@ -196,7 +182,7 @@ def _add_outdoors(builder: WorldBuilder, site, rectangles, layer: Layer, rng: np
 
     walkways = shapely.unary_union([to_world(w).buffer(WALKWAY_WIDTH_M / 2) for w in site.gps_layer.walkways])
     paving = make_texture(rng, GROUND_STYLES, 'walkway', 'paving')
-    builder.add_mesh(_flat_mesh(walkways, 0.005, paving.metres), builder.material(paving, uniform=False),
+    builder.add_mesh(flat_polygon(walkways, 0.005, paving.metres), builder.material(paving, uniform=False),
                      identity, 0.0)
     styles = sorted(WALL_STYLES)
     by_style: dict[str, list[MeshData]] = {}

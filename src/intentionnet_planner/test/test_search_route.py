@@ -10,6 +10,8 @@ import pytest
 import yaml
 
 from intentionnet_planner import plan_command
+from intentionnet_planner.intentions.polyline import point_at
+from intentionnet_planner.intentions.tracker import IntentionTracker
 from intentionnet_planner.maplite import Place, load_site, parse_place, write_map_yaml
 from intentionnet_planner.maplite.demo_campus import campus_latlon
 from intentionnet_planner.search.config import PlannerConfig
@@ -107,3 +109,17 @@ def test_plan_command_prints_json_and_draws_a_png(tmp_path, capsys):
 def test_plan_command_fails_clearly_with_exit_1(capsys):
     assert run_plan(str(DEMO), '--start', 'lab_l2:20,19.5', '--goal', 'attic:1,1') == 1
     assert 'unknown map "attic"' in capsys.readouterr().err
+
+
+def test_a_door_onto_a_path_that_runs_sideways_is_a_turn_but_stairs_are_not(site, planner):
+    route = plan(site, planner, 'lab_l2:10,19.5', 'gps:42.0560,-87.6760')
+    assert route.exits[-1] == 'lib_south_door'
+    outdoors = route.legs[route.layers.index('utm')]
+    (turn,) = [i for i in route.intentions if i.s == outdoors.s_start]
+    assert turn.word == 'right' and turn.layer == 'utm'  # heading east-south-east inside, south outside
+    tracker = IntentionTracker(route, PlannerConfig())
+    said = [(leg.layer, tracker.update(leg.layer, *point_at(leg.control, leg.control_s, s)).word)
+            for leg in route.legs for s in np.arange(0.0, leg.length_m, 0.5)]
+    assert ('lib_l1', 'right') in said[said.index(('lib_l1', 'left')):]  # issued inside, before the door
+    back_down = plan(site, planner, 'lab_l2:20,19.5', 'lab_l1:20,19.5')  # west to the stairs, east below
+    assert [i.word for i in back_down.intentions] == ['stop']

@@ -107,10 +107,13 @@ class IntentionTracker:
                 and self.s_leg >= self.leg.length_m - self.config.exit_reach_m)
 
     def _active_intention(self) -> Intention | None:
-        """The intention of this leg whose influence (begun turn_lookahead_m early) holds, nearest first."""
+        """The intention whose influence (begun turn_lookahead_m early) holds, nearest first.
+
+        Arc length runs on across Exits, so a turn just behind a doorway is issued before it is reached.
+        """
         s = self.progress_m
         lookahead = self.config.turn_lookahead_m
-        active = [i for i in self.leg.intentions
+        active = [i for i in self.route.intentions
                   if i.word != STOP and i.s - i.radius - lookahead <= s <= i.s + i.radius]
         return min(active, key=lambda i: abs(i.s - s)) if active else None
 

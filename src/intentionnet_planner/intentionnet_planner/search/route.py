@@ -2,16 +2,28 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from intentionnet_planner.intentions.dlm import STOP, Intention, leg_intentions, rdp, trim_ends
+from intentionnet_common.geometry import Pose2D
+from intentionnet_planner.intentions.dlm import (
+    FORWARD,
+    STOP,
+    Intention,
+    leg_intentions,
+    rdp,
+    trim_ends,
+    turn_angles,
+    word_for_angle,
+)
 from intentionnet_planner.intentions.polyline import arc_lengths, drop_repeated, project
 from intentionnet_planner.search.config import PlannerConfig
 
 METRIC_KINDS = ('intra', 'gps')  # segments walked on one layer
 TRANSITION_KINDS = ('inter_map', 'inter_layer')  # Exit-to-Exit jumps between layers: no length, no intentions
+JUNCTION_MATCH_M = 3.0  # a door or linkway whose two sides lie this close in UTM is walked straight through
 
 
 @dataclass
@@ -140,3 +152,38 @@ def assemble_route(segments: list[RouteSegment], config: PlannerConfig) -> Route
     legs[-1].intentions.append(stop)
     intentions = [intention for leg in legs for intention in leg.intentions]
     return Route(segments, legs, intentions, legs[-1].layer, stop.position)
+
+
+def add_junction_turns(route: Route, frames: dict[str, Pose2D], junctions: list[int], config: PlannerConfig) -> None:
+    """Turns where a leg meets the next one at a door or linkway (leg indices of the arrivals in `junctions`).
+
+    The inter-layer edge itself makes no intention (paper 5.2), but walking out of a door onto a path that
+    runs sideways is a turn: both legs are put in UTM (`frames`: each layer's placement) and the angle
+    between the last segment in and the first segment out is thresholded like any other.
+    """
+    for index in junctions:
+        before, after = route.legs[index - 1], route.legs[index]
+        if before.layer not in frames or after.layer not in frames or len(before.control) < 2 \
+                or len(after.control) < 2:
+            continue
+        incoming = _placed(frames[before.layer], before.control[-2:])
+        outgoing = _placed(frames[after.layer], after.control[:2])
+        if math.dist(incoming[-1], outgoing[0]) > JUNCTION_MATCH_M:
+            continue
+        angle = float(turn_angles(np.vstack([incoming, outgoing[1:]]))[0])
+        word = word_for_angle(angle, config.turn_threshold_rad)
+        if word == FORWARD:
+            continue
+        nearest_midpoint = min(np.hypot(*np.diff(incoming, axis=0)[0]), np.hypot(*np.diff(outgoing, axis=0)[0])) / 2
+        position = (float(after.control[0, 0]), float(after.control[0, 1]))
+        turn = Intention(after.layer, position, word, max(config.min_influence_radius_m, nearest_midpoint),
+                         after.s_start)
+        after.intentions.insert(0, turn)
+    route.intentions = sorted((i for leg in route.legs for i in leg.intentions), key=lambda i: i.s)
+
+
+def _placed(frame: Pose2D, points: np.ndarray) -> np.ndarray:
+    """Points of a layer in UTM."""
+    c, s = math.cos(frame.yaw), math.sin(frame.yaw)
+    x, y = points[:, 0], points[:, 1]
+    return np.column_stack([frame.x + c * x - s * y, frame.y + s * x + c * y])

@@ -8,11 +8,12 @@ from typing import Any
 import networkx as nx
 import numpy as np
 
+from intentionnet_common.geometry import Pose2D
 from intentionnet_planner.intentions.polyline import arc_lengths, clip_by_arc_length, point_at
 from intentionnet_planner.search.config import UTM, PlannerConfig
 from intentionnet_planner.search.floor_plan import FloorPlanSearch
 from intentionnet_planner.search.grid_astar import NoPathError, PlanningError
-from intentionnet_planner.search.route import Route, RouteSegment, assemble_route
+from intentionnet_planner.search.route import Route, RouteSegment, add_junction_turns, assemble_route
 
 START, GOAL = '__start__', '__goal__'
 
@@ -51,7 +52,29 @@ class RoutePlanner:
             segments = [self._segment(a, b, extra) for a, b in itertools.pairwise(nodes)]
         finally:
             self.graph.remove_nodes_from([START, GOAL])
-        return assemble_route(segments, self.config)
+        route = assemble_route(segments, self.config)
+        add_junction_turns(route, self._frames(), self._walked_through(route), self.config)
+        return route
+
+    def _frames(self) -> dict[str, Pose2D]:
+        """Each layer's placement in UTM (floor plans without one are left out)."""
+        frames = {UTM: Pose2D(0.0, 0.0, 0.0)}
+        for map_id in self.site.local_maps:
+            placement = self.site.map_to_utm(map_id)
+            if placement is not None:
+                frames[map_id] = placement
+        return frames
+
+    def _walked_through(self, route: Route) -> list[int]:
+        """Legs entered through a door or linkway (not stairs: the flight between floors has its own shape)."""
+        entered = []
+        for index, leg in enumerate(route.legs[1:], start=1):
+            transition = route.segments[leg.segment_indices[0] - 1]
+            types = {self.site.exits[name].type for name in (transition.from_exit, transition.to_exit)
+                     if name in self.site.exits}
+            if 'stairs' not in types:
+                entered.append(index)
+        return entered
 
     def check_place(self, place, what: str) -> None:
         """The place's layer exists on this site."""

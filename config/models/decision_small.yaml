@@ -20,4 +20,4 @@ training:
   lr_milestones: [20, 26]
   lr_gamma: 0.1
   val_fraction: 0.1
-  threads: 2
+  threads: 1                  # one thread per process: use --nproc 2 for both cores (DDP, gloo)

@@ -15,6 +15,6 @@ training:
   base_lr: 2.5e-5
   epochs: 30
   lr_milestones: [20, 26]
-  threads: 2
+  threads: 1                  # one thread per process: use --nproc 2 for both cores (DDP, gloo)
 dataset:
   topics: {lpe: intention/lpe}

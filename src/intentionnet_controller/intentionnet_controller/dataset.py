@@ -42,9 +42,10 @@ def build_dataset(bags: list[str | Path], out_dir: str | Path, config: str | Pat
     try:
         sequences, kept = [], Counter()
         for index, bag in indexed:
-            for run in split_sequences(index, cfg['frame_stride'], cfg['min_sequence_frames']):
-                name = f'seq_{len(sequences):05d}'
-                _write_sequence(tmp / name, bag, run, cfg, progress)
+            runs = split_sequences(index, cfg['frame_stride'], cfg['min_sequence_frames'])
+            names = [f'seq_{len(sequences) + i:05d}' for i in range(len(runs))]
+            _write_bag_sequences(tmp, bag, runs, names, cfg, progress)
+            for name, run in zip(names, runs, strict=True):
                 kept.update(frame.intention for frame in run)
                 sequences.append({'name': name, 'bag': str(bag), 'frames': len(run),
                                   'start_ns': run[0].time_ns, 'duration_s': (run[-1].time_ns - run[0].time_ns) / 1e9})
@@ -57,28 +58,36 @@ def build_dataset(bags: list[str | Path], out_dir: str | Path, config: str | Pat
     return manifest['summary']
 
 
-def _write_sequence(folder: Path, bag: str | Path, run: list, cfg: dict[str, Any], progress: bool) -> None:
-    """Decode the run's images straight into preallocated memmaps."""
+def _write_bag_sequences(root: Path, bag: str | Path, runs: list[list], names: list[str], cfg: dict[str, Any],
+                         progress: bool) -> None:
+    """Decode every run of one bag in a single pass, straight into preallocated memmaps."""
     from tqdm import tqdm
 
-    folder.mkdir()
-    size, n = cfg['image_size'], len(run)
-    images = np.lib.format.open_memmap(folder / 'images.npy', 'w+', np.uint8, (n, len(CAMERAS), size, size, 3))
-    lpe = (np.lib.format.open_memmap(folder / 'lpe.npy', 'w+', np.uint8, (n, size, size, 3))
-           if 'lpe' in run[0].images else None)
-    decoded = decode_frames(bag, run, cfg, size)
-    for number, parts in tqdm(decoded, total=n, desc=f'{Path(bag).name} {folder.name}', disable=not progress,
-                              leave=False):
-        images[number] = np.stack([parts[camera] for camera in CAMERAS])
+    size, slots, targets = cfg['image_size'], [], []
+    for name, run in zip(names, runs, strict=True):
+        folder = root / name
+        folder.mkdir()
+        n = len(run)
+        images = np.lib.format.open_memmap(folder / 'images.npy', 'w+', np.uint8, (n, len(CAMERAS), size, size, 3))
+        lpe = (np.lib.format.open_memmap(folder / 'lpe.npy', 'w+', np.uint8, (n, size, size, 3))
+               if 'lpe' in run[0].images else None)
+        targets.append((images, lpe))
+        slots += [(len(targets) - 1, i) for i in range(n)]
+        np.save(folder / 'intention.npy', np.asarray([cfg['intentions'].index(f.intention) for f in run], np.int8))
+        np.save(folder / 'command.npy', np.asarray([(f.linear, f.angular) for f in run], np.float32))
+        np.save(folder / 'time_ns.npy', np.asarray([f.time_ns for f in run], np.int64))
+    frames = [frame for run in runs for frame in run]
+    decoded = decode_frames(bag, frames, cfg, size)
+    for number, parts in tqdm(decoded, total=len(frames), desc=Path(bag).name, disable=not progress, leave=False):
+        target, position = slots[number]
+        images, lpe = targets[target]
+        images[position] = np.stack([parts[camera] for camera in CAMERAS])
         if lpe is not None:
-            lpe[number] = parts['lpe']
-    images.flush()
-    del images
-    if lpe is not None:
-        lpe.flush()
-    np.save(folder / 'intention.npy', np.asarray([cfg['intentions'].index(f.intention) for f in run], np.int8))
-    np.save(folder / 'command.npy', np.asarray([(f.linear, f.angular) for f in run], np.float32))
-    np.save(folder / 'time_ns.npy', np.asarray([f.time_ns for f in run], np.int64))
+            lpe[position] = parts['lpe']
+    for images, lpe in targets:
+        images.flush()
+        if lpe is not None:
+            lpe.flush()
 
 
 def _manifest(cfg: dict[str, Any], sequences: list[dict], indexed: list, kept: Counter) -> dict[str, Any]:

@@ -49,16 +49,18 @@ def replay(bag: str | Path, checkpoint: str | Path, stride: int | None = None, c
     runs = split_sequences(index, stride, 1)
     rows = []
     bar = tqdm(total=sum(len(r) for r in runs), desc=f'replay {Path(bag).name}', disable=not progress, leave=False)
-    for number, run in enumerate(runs):
-        policy.reset()
-        for i, parts in decode_frames(bag, run, dataset_cfg, policy.image_size):
-            frame = run[i]
-            intention = parts['lpe'] if policy.intention_kind == 'lpe' else frame.intention
-            linear, angular = policy.step((parts['left'], parts['center'], parts['right']), intention)
-            rows.append({'stamp_s': frame.time_ns / 1e9, 'sequence': number, 'intention': frame.intention,
-                         'recorded_linear': frame.linear, 'recorded_angular': frame.angular,
-                         'predicted_linear': linear, 'predicted_angular': angular})
-            bar.update()
+    frames = [frame for run in runs for frame in run]
+    run_of = [number for number, run in enumerate(runs) for _ in run]
+    for i, parts in decode_frames(bag, frames, dataset_cfg, policy.image_size):
+        if i == 0 or run_of[i] != run_of[i - 1]:
+            policy.reset()  # a gap: the recording does not continue, neither does the memory
+        frame = frames[i]
+        intention = parts['lpe'] if policy.intention_kind == 'lpe' else frame.intention
+        linear, angular = policy.step((parts['left'], parts['center'], parts['right']), intention)
+        rows.append({'stamp_s': frame.time_ns / 1e9, 'sequence': run_of[i], 'intention': frame.intention,
+                     'recorded_linear': frame.linear, 'recorded_angular': frame.angular,
+                     'predicted_linear': linear, 'predicted_angular': angular})
+        bar.update()
     bar.close()
     wall = time.perf_counter() - started
     return summarise(rows, index.duration_s, wall, str(bag), str(checkpoint), stride), rows

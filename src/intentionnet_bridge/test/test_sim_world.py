@@ -94,6 +94,11 @@ def test_obstacles_collide_move_and_show(world, floor_plan):
     world.move_obstacle('crate', Pose2D(5.0, 3.0, 0.0))
     assert not np.array_equal(sim.render()[1], before)
     assert world.obstacles['walker'].pose.y > 8.0  # walked while the robot stepped
+    # a pedestrian whose path runs through the robot waits in front of it
+    sim.teleport(floor_plan.map_id, Pose2D(15.0, 9.5, 0.0))
+    for _ in range(40):
+        assert not sim.step(0.0, 0.0).collision
+    assert world.obstacles['walker'].pose.y == pytest.approx(9.5 - 0.25 - 0.25, abs=0.15)
     with pytest.raises(WorldError, match='collides with crate'):
         sim.teleport(floor_plan.map_id, Pose2D(5.0, 3.0, 0.0))
     sim.close()

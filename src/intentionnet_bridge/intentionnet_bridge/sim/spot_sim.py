@@ -108,7 +108,8 @@ class SpotSim:
     def step(self, linear: float, angular: float, lateral: float = 0.0) -> StepInfo:
         """Follow a velocity command for dt; a move that would collide is rejected and reported."""
         dt = self.config['dt_s']
-        self.world.advance_pedestrians(dt)
+        footprint = transform_points(self._footprint, self.pose.x, self.pose.y, self.pose.yaw)
+        self.world.advance_pedestrians(dt, (self.layer, footprint))
         velocity = self.velocity_model.update((linear, lateral, angular), dt)
         x, y, yaw = integrate(self.pose.x, self.pose.y, self.pose.yaw, velocity, dt)
         candidate = Pose2D(x, y, wrap_angle(yaw))

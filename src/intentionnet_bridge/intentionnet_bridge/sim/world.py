@@ -144,12 +144,19 @@ class SimWorld:
         obstacle.pose = pose
         self._place_obstacle(obstacle)
 
-    def advance_pedestrians(self, dt: float) -> None:
-        """Walk every pedestrian dt seconds along its path."""
+    def advance_pedestrians(self, dt: float, robot: tuple[str, np.ndarray] | None = None) -> None:
+        """Walk every pedestrian dt seconds along its path; one that would step into the robot waits.
+
+        `robot`: its layer and footprint points in that layer's frame.
+        """
         for obstacle in self.obstacles.values():
-            if obstacle.path is not None:
-                obstacle.advance(dt)
-                self._place_obstacle(obstacle)
+            if obstacle.path is None:
+                continue
+            before = (obstacle.pose, obstacle.travelled)
+            obstacle.advance(dt)
+            if robot is not None and obstacle.layer == robot[0] and obstacle.contains(robot[1]).any():
+                obstacle.pose, obstacle.travelled = before
+            self._place_obstacle(obstacle)
 
     def obstacle_hit(self, layer: str, points: np.ndarray) -> str | None:
         """The name of the first obstacle on `layer` that any of the points (layer frame) touches."""

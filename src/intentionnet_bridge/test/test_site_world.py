@@ -66,6 +66,13 @@ def test_doors_switch_to_the_outdoor_layer_and_gps_works_outside(sim, site):
     assert valid, 'expected GPS fixes outside'
     east, north = zip(*(site.gps_layer.projection.to_utm(f.latitude, f.longitude) for f in valid), strict=True)
     assert math.hypot(np.median(east) - pose.x, np.median(north) - pose.y) < 10.0
+    # and back in through the same door
+    outside = site.map_point_to_utm('lab_l1', 29.25, -3.0)
+    sim.teleport('utm', Pose2D(outside[0], outside[1], math.pi / 2))
+    infos = [sim.step(1.0, 0.0) for _ in range(60)]
+    assert [i.layer_change for i in infos if i.layer_change] == [('utm', 'lab_l1')]
+    assert not any(i.collision for i in infos) and sim.ground_truth()[0] == 'lab_l1'
+    assert sim.ground_truth()[1].y > 2.0  # 5 m walked from 3 m outside the door
 
 
 def test_a_site_that_cannot_be_built_fails_clearly():

@@ -170,8 +170,12 @@ class SpotSim:
             return (exit_id, partner), None
         map_id = next(m for e, m, _, _ in self.world.layer_exits if e == exit_id)
         target = 'utm' if self.layer == map_id else map_id
+        arrival = self._in_layer(target, self.pose, self.layer)
+        if self.collision_at(target, arrival) is not None:
+            self._latched_exit = None  # not through the door yet (e.g. still off the floor plan): retry next step
+            return None, None
         previous = self.layer
-        self.pose, self.layer = self._in_layer(target, self.pose, self.layer), target
+        self.pose, self.layer = arrival, target
         return None, (previous, target)
 
     def _free_pose_near(self, layer: str, x: float, y: float, yaw: float) -> Pose2D:
@@ -179,7 +183,8 @@ class SpotSim:
         for radius in np.arange(0.0, 1.51, 0.1):
             for angle in np.linspace(0, 2 * math.pi, max(1, int(radius * 40)), endpoint=False):
                 for heading in (yaw, *(yaw + k * math.pi / 4 for k in range(1, 8))):
-                    pose = Pose2D(x + radius * math.cos(angle), y + radius * math.sin(angle), wrap_angle(heading))
+                    pose = Pose2D(float(x + radius * math.cos(angle)), float(y + radius * math.sin(angle)),
+                                  wrap_angle(float(heading)))
                     if self.collision_at(layer, pose) is None:
                         return pose
         raise WorldError(f'no free pose within 1.5 m of ({x:.2f}, {y:.2f}) on layer "{layer}"')

@@ -47,7 +47,8 @@ def run(args: argparse.Namespace) -> int:
 
         render_route(site, route, args.png)
     if args.json:
-        print(json.dumps({'site': site.name, 'start': args.start, 'goal': args.goal, **route.to_json()}, indent=1))
+        request = {'site': site.name, 'start_place': args.start, 'goal_place': args.goal}
+        print(json.dumps({**request, **route.to_json()}, indent=1))
     else:
         print_route(route)
     return 0

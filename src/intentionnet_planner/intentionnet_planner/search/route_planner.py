@@ -129,12 +129,7 @@ class RoutePlanner:
         if start.layer != goal.layer:
             return
         if start.layer == UTM:
-            u, v, line, s_start = self._nearest_way(start, 'start')
-            u2, v2, _, s_goal = self._nearest_way(goal, 'goal')
-            if (u2, v2) != (u, v):
-                return
-            along = clip_by_arc_length(line, arc_lengths(line), min(s_start, s_goal), max(s_start, s_goal))
-            path = np.vstack([[start.x, start.y], along if s_start <= s_goal else along[::-1], [goal.x, goal.y]])
+            path = self._direct_outdoors(start, goal)
             kind = 'gps'
         else:
             search = self.search(start.layer)
@@ -144,6 +139,19 @@ class RoutePlanner:
         if path is not None:
             self.graph.add_edge(START, GOAL, weight=_length(path), kind=kind)
             extra[START, GOAL] = path
+
+    def _direct_outdoors(self, start, goal) -> np.ndarray | None:
+        """Outdoors: straight across when the ends are as close as a way is allowed to be, or along a shared way."""
+        candidates = []
+        if np.hypot(goal.x - start.x, goal.y - start.y) <= self.config.gps_access_max_m:
+            candidates.append(np.array([[start.x, start.y], [goal.x, goal.y]]))
+        u, v, line, s_start = self._nearest_way(start, 'start')
+        u2, v2, _, s_goal = self._nearest_way(goal, 'goal')
+        if (u2, v2) == (u, v):
+            along = clip_by_arc_length(line, arc_lengths(line), min(s_start, s_goal), max(s_start, s_goal))
+            candidates.append(np.vstack([[start.x, start.y], along if s_start <= s_goal else along[::-1],
+                                         [goal.x, goal.y]]))
+        return min(candidates, key=_length) if candidates else None
 
     def _segment(self, a: Any, b: Any, extra: dict) -> RouteSegment:
         """The metric polyline (or the transition) of one edge of the topological path."""

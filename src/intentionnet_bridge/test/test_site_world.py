@@ -51,6 +51,14 @@ def test_stairs_are_portals_between_floors(sim):
     assert all(image.std() > 3 for image in images)
 
 
+def test_a_linkway_portal_keeps_the_heading(sim):
+    sim.reset('lab_l1', Pose2D(65.0, 19.5, 0.0))
+    infos = [sim.step(1.0, 0.0) for _ in range(60)]
+    assert [i.portal for i in infos if i.portal] == [('lab_l1_linkway', 'lib_linkway')]
+    layer, pose, _ = sim.ground_truth()
+    assert layer == 'lib_l1' and pose.x > 2.0 and not any(i.collision for i in infos)
+
+
 def test_doors_switch_to_the_outdoor_layer_and_gps_works_outside(sim, site):
     sim.reset('lab_l1', Pose2D(29.25, 4.0, -math.pi / 2))
     assert not sim.gps_fix().valid  # indoors: no fix

@@ -179,10 +179,10 @@ class SpotSim:
         return None, (previous, target)
 
     def _free_pose_near(self, layer: str, x: float, y: float, yaw: float) -> Pose2D:
-        """The collision-free pose closest to (x, y): other headings first, then rings of 0.1 m."""
-        for radius in np.arange(0.0, 1.51, 0.1):
-            for angle in np.linspace(0, 2 * math.pi, max(1, int(radius * 40)), endpoint=False):
-                for heading in (yaw, *(yaw + k * math.pi / 4 for k in range(1, 8))):
+        """The collision-free pose closest to (x, y) keeping the heading (rings of 0.1 m), else another heading."""
+        for heading in (yaw, *(yaw + k * math.pi / 4 for k in (1, -1, 2, -2, 3, -3, 4))):
+            for radius in np.arange(0.0, 1.51, 0.1):
+                for angle in np.linspace(0, 2 * math.pi, max(1, int(radius * 40)), endpoint=False):
                     pose = Pose2D(float(x + radius * math.cos(angle)), float(y + radius * math.sin(angle)),
                                   wrap_angle(float(heading)))
                     if self.collision_at(layer, pose) is None:

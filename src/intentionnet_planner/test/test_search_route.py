@@ -123,3 +123,10 @@ def test_a_door_onto_a_path_that_runs_sideways_is_a_turn_but_stairs_are_not(site
     assert ('lib_l1', 'right') in said[said.index(('lib_l1', 'left')):]  # issued inside, before the door
     back_down = plan(site, planner, 'lab_l2:20,19.5', 'lab_l1:20,19.5')  # west to the stairs, east below
     assert [i.word for i in back_down.intentions] == ['stop']
+
+
+def test_outdoor_ends_a_few_metres_apart_are_joined_straight(site, planner):
+    start = Place('utm', *site.projection.to_utm(*campus_latlon(120.0, -20.0)))  # 10 m north of South Walk
+    goal = Place('utm', start.x + 5.0, start.y)
+    route = planner.plan(start, goal)
+    assert route.length_m == pytest.approx(5.0, abs=0.01) and [i.word for i in route.intentions] == ['stop']

@@ -73,3 +73,15 @@ def test_credentials_from_a_file_and_clear_errors(tmp_path):
 def test_the_real_sdk_provides_every_entry_point():
     api = BosdynApi.load()
     assert api.RobotCommandBuilder.synchro_velocity_command(v_x=0.1, v_y=0.0, v_rot=0.0) is not None
+
+
+def test_realsense_cameras_fail_clearly():
+    from intentionnet_bridge.spot import CameraError, RealSenseCameras
+
+    with pytest.raises(CameraError, match='three serial numbers'):
+        RealSenseCameras(['123', '', '456'])
+    try:
+        import pyrealsense2  # noqa: F401
+    except ImportError:
+        with pytest.raises(CameraError, match='pyrealsense2 is not installed'):
+            RealSenseCameras(['1', '2', '3'])

@@ -6,8 +6,9 @@ import json
 import sys
 from dataclasses import fields
 
+import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import Point, PoseStamped
 from nav_msgs.msg import Path
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, qos_profile_sensor_data
@@ -19,6 +20,8 @@ from intentionnet_common import status
 from intentionnet_common.geometry import Pose2D, quaternion_from_yaw, yaw_from_quaternion
 from intentionnet_common.lifecycle import run_node
 from intentionnet_common.params import Param, declare
+from intentionnet_planner.intentions.session import PlannerSession
+from intentionnet_planner.maplite import Place, load_site, parse_place
 from intentionnet_planner.search.config import FIELD_HELP, NODE_PARAMETERS, PlannerConfig
 
 _RANGES = {'turn_threshold_deg': (1.0, 179.0), 'off_route_updates': (1, 1000)}
@@ -34,9 +37,6 @@ class PlannerNode(Node):
 
     def __init__(self) -> None:
         super().__init__('planner')
-        from intentionnet_planner.intentions.session import PlannerSession
-        from intentionnet_planner.maplite import load_site, parse_place
-
         self.params = declare(self, PARAMS)
         if not self.params['site']:
             raise ValueError('parameter "site" is empty: give the path to a site bundle (folder or site.yaml)')
@@ -70,14 +70,10 @@ class PlannerNode(Node):
 
     def on_goal(self, msg: PoseStamped) -> None:
         """A goal on a layer (frame_id: a local map id or `utm`)."""
-        from intentionnet_planner.maplite import Place
-
         self.set_goal(Place(msg.header.frame_id, msg.pose.position.x, msg.pose.position.y))
 
     def on_goal_fix(self, msg: NavSatFix) -> None:
         """A GPS goal, converted to UTM on the site's zone."""
-        from intentionnet_planner.maplite import Place
-
         projection = self.session.site.projection
         if projection is None:
             self.fail(f'goal/fix ignored: site "{self.session.site.name}" has no GPS layer')
@@ -201,17 +197,13 @@ class PlannerNode(Node):
         self.status_pub.publish(status.make_status(self, level, message, values))
 
 
-def _point(x: float, y: float):
+def _point(x: float, y: float) -> Point:
     """A geometry_msgs/Point in the plane."""
-    from geometry_msgs.msg import Point
-
     return Point(x=float(x), y=float(y), z=0.0)
 
 
 def _headings(path) -> list[float]:
     """Direction of travel at each vertex (the last repeats the one before)."""
-    import numpy as np
-
     if len(path) < 2:
         return [0.0] * len(path)
     steps = np.diff(path, axis=0)

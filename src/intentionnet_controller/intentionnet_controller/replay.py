@@ -102,15 +102,24 @@ def plot(rows: list[dict[str, Any]], result: dict[str, Any], path: Path) -> None
     t = stamps - stamps[0] if len(stamps) else stamps
     colours = {'left': '#cfe3ff', 'right': '#ffd9cc', 'stop': '#e0e0e0', 'forward': '#ffffff'}
     fig, axes = plt.subplots(2, 1, figsize=(11, 6), sharex=True)
-    for ax, key, unit in ((axes[0], 'linear', 'm/s'), (axes[1], 'angular', 'rad/s')):
+    sequence = np.asarray([r['sequence'] for r in rows])
+    overall = result['overall'] or {}
+    for ax, key, unit, mae in ((axes[0], 'linear', 'm/s', 'mae_linear_mps'),
+                               (axes[1], 'angular', 'rad/s', 'mae_angular_radps')):
         for i in range(len(rows) - 1):
-            ax.axvspan(t[i], t[i + 1], color=colours.get(rows[i]['intention'], '#f5f5f5'), lw=0)
-        ax.plot(t, [r[f'recorded_{key}'] for r in rows], label='recorded', color='black', lw=1.2)
-        ax.plot(t, [r[f'predicted_{key}'] for r in rows], label='predicted', color='tab:orange', lw=1.2)
-        overall = result['overall'] or {}
+            if sequence[i] == sequence[i + 1]:
+                ax.axvspan(t[i], t[i + 1], color=colours.get(rows[i]['intention'], '#f5f5f5'), lw=0)
+        for number in np.unique(sequence):  # separate lines: a gap in the recording is not interpolated
+            part = np.flatnonzero(sequence == number)
+            first = number == sequence[0]
+            ax.plot(t[part], [rows[i][f'recorded_{key}'] for i in part], color='black', lw=1.2,
+                    label='recorded' if first else None)
+            ax.plot(t[part], [rows[i][f'predicted_{key}'] for i in part], color='tab:orange', lw=1.2,
+                    label='predicted' if first else None)
+        r = overall.get(f'corr_{key}')
         ax.set_ylabel(f'{key} ({unit})')
-        ax.set_title(f'{key}: MAE {overall.get(f"mae_{key}_" + ("mps" if key == "linear" else "radps"), 0):.3f} '
-                     f'{unit}, r = {overall.get(f"corr_{key}")}', fontsize=9)
+        ax.set_title(f'{key}: MAE {overall.get(mae, 0.0):.3f} {unit}, r = {"n/a" if r is None else f"{r:.2f}"}',
+                     fontsize=9)
         ax.legend(loc='upper right', fontsize=8)
     axes[1].set_xlabel('bag time (s); background: intention (blue left, red right, grey stop)')
     fig.suptitle(f'{Path(result["bag"]).name} replayed with {Path(result["checkpoint"]).name}')

@@ -12,8 +12,8 @@ from typing import Any
 DEMO_CONFIG = 'config/demo.yaml'
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add `demo` and `navigate`."""
+def register_demo(subparsers: argparse._SubParsersAction) -> None:
+    """Add `demo`."""
     demo = subparsers.add_parser(
         'demo', help='drive the simulated Spot across the demo campus (the main job)',
         description='Starts the whole stack with the MuJoCo Spot, sends a goal, shows live progress and writes '
@@ -26,10 +26,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     demo.add_argument('--goal', metavar='PLACE', help='goal place, MAP_ID:X,Y or gps:LAT,LON')
     demo.add_argument('--controller', choices=('decision', 'dwa', 'pid'), default='decision',
                       help='the learned DECISION controller or a classical baseline (default: decision)')
+    demo.add_argument('--checkpoint', metavar='FILE',
+                      help='a DECISION checkpoint other than the shipped one (config/demo.yaml)')
     demo.add_argument('--rtf', type=float, help='real-time factor of the simulation (default from config/demo.yaml)')
     demo.add_argument('--seed', type=int, default=0, help='seed of the world appearance and the sensor noise')
     demo.add_argument('--json', action='store_true', help='print the metrics as JSON at the end')
     demo.set_defaults(func=run_demo)
+
+
+def register_navigate(subparsers: argparse._SubParsersAction) -> None:
+    """Add `navigate`."""
     navigate = subparsers.add_parser(
         'navigate', help='run the stack on a real robot to a goal',
         description='The same stack on the real Spot (bridge backend spot). The robot must be localised: give '
@@ -57,6 +63,8 @@ def run_demo(args: argparse.Namespace) -> int:
     start, goal = args.start or route['start'], args.goal or route['goal']
     overrides = {'bridge': {'site': str(site_path.resolve()), 'seed': args.seed,
                             'real_time_factor': args.rtf or config['real_time_factor']}}
+    if args.checkpoint:
+        config['controllers']['decision']['parameters']['checkpoint'] = str(Path(args.checkpoint).resolve())
     return run_stack(root, root / 'config' / 'profiles' / 'sim.yaml', site_path, start, None, goal, overrides,
                      config, controller=args.controller, simulated=True, as_json=args.json,
                      label=f'demo-{args.route if not args.site else Path(args.site).name}')

@@ -49,7 +49,7 @@ class RunLog:
         xy = _continuous_track(self.truth)
         commands = np.array(self.commands) if self.commands else np.zeros((1, 3))
         return summarise_run(success, len(self.interventions), times, xy, commands[:, 1], commands[:, 2],
-                             final_drift_m=self.final_drift())
+                             final_drift_m=self.final_drift(), command_times=commands[:, 0])
 
     def final_drift(self) -> float | None:
         """Distance between the last estimate and the last truth, when both are in the same layer."""

@@ -52,13 +52,17 @@ def mean_jerk(times: np.ndarray, linear: np.ndarray, angular: np.ndarray) -> flo
 
 def summarise_run(success: bool, interventions: int, times: np.ndarray, true_xy: np.ndarray,
                   linear_cmd: np.ndarray, angular_cmd: np.ndarray,
-                  final_drift_m: float | None = None) -> RunMetrics:
-    """Metrics of one run; drift is the final distance between the localiser's estimate and the truth."""
+                  final_drift_m: float | None = None, command_times: np.ndarray | None = None) -> RunMetrics:
+    """Metrics of one run; drift is the final distance between the localiser's estimate and the truth.
+
+    Commands may be sampled at their own times (`command_times`); by default they share the pose times.
+    """
     length = path_length(true_xy)
     duration = float(times[-1] - times[0]) if len(times) > 1 else 0.0
+    jerk = mean_jerk(times if command_times is None else command_times, linear_cmd, angular_cmd)
     return RunMetrics(
         success=bool(success), interventions=int(interventions), execution_time_s=duration,
-        path_length_m=length, mean_jerk=mean_jerk(times, linear_cmd, angular_cmd),
+        path_length_m=length, mean_jerk=jerk,
         interventions_per_100m=100.0 * interventions / length if length > 0 else 0.0,
         final_drift_m=None if final_drift_m is None else float(final_drift_m))
 

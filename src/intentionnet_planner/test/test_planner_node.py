@@ -119,6 +119,11 @@ def test_planner_answers_a_goal_with_intentions_and_announces_exit_crossings():
             wait_for(lambda: len(probe.paths) > 1, 20.0, 'a new plan/path for the GPS goal', poll=probe.spin)
             frames = list(dict.fromkeys(pose.header.frame_id for pose in probe.paths[-1].poses))
             assert frames == ['lab_l1', 'utm']
+            for _ in range(8):  # wandered into a room, far from the route: replan from there
+                probe.walk('lab_l1', (12.0, 10.0), (12.0, 10.0))
+            wait_for(lambda: len(probe.paths) > 2, 20.0, 'a replanned plan/path', poll=probe.spin)
+            first = probe.paths[-1].poses[0].pose.position
+            assert abs(first.x - 12.0) < 0.5 and abs(first.y - 10.0) < 0.5
             assert planner.stop() == 0
     finally:
         probe.node.destroy_node()

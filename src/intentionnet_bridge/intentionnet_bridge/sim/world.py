@@ -78,7 +78,7 @@ class SimWorld:
     layer_exits: list[tuple[str, str, float, float]] = field(default_factory=list)   # outdoors exits: id, map, x, y
     gps: Any = None           # GpsReference, or None where the world has no GPS
     version: int = 0          # bumped on every recompile, so renderers know to rebuild
-    mesh_bounds: dict[str, tuple[float, float, float]] = field(default_factory=dict)  # geom -> world x, y, radius
+    cull_bounds: dict[str, tuple[float, float, float]] = field(default_factory=dict)  # cullable geom: x, y, radius
     cull_ids: np.ndarray = field(default_factory=lambda: np.zeros(0, int), repr=False)
     cull_circles: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)), repr=False)
     _spec: mujoco.MjSpec | None = field(default=None, repr=False)
@@ -187,8 +187,8 @@ class SimWorld:
         self.model.vis.map.znear = 0.03 / extent
         self.model.vis.map.zfar = 150.0 / extent
         self.data = mujoco.MjData(self.model)
-        self.cull_ids = np.array([self.model.geom(name).id for name in self.mesh_bounds], int)
-        self.cull_circles = np.array(list(self.mesh_bounds.values()), float).reshape(-1, 3)
+        self.cull_ids = np.array([self.model.geom(name).id for name in self.cull_bounds], int)
+        self.cull_circles = np.array(list(self.cull_bounds.values()), float).reshape(-1, 3)
         for obstacle in self.obstacles.values():
             self._place_obstacle(obstacle)
         self.version += 1
@@ -233,7 +233,7 @@ class WorldBuilder:
         world_xy = transform_points(mesh.vertices[:, :2], to_world.x, to_world.y, to_world.yaw)
         low, high = world_xy.min(axis=0), world_xy.max(axis=0)
         centre = (low + high) / 2
-        self.world.mesh_bounds[name] = (float(centre[0]), float(centre[1]), float(np.linalg.norm(high - centre)))
+        self.world.cull_bounds[name] = (float(centre[0]), float(centre[1]), float(np.linalg.norm(high - centre)))
         self.spec.add_mesh(name=name, uservert=mesh.vertices.astype(np.float32).ravel().tolist(),
                            userface=mesh.faces.ravel().tolist(),
                            usertexcoord=mesh.texcoords.astype(np.float32).ravel().tolist(),
@@ -246,7 +246,10 @@ class WorldBuilder:
                  to_world: Pose2D, thickness: float = 0.02) -> None:
         """A thin textured box (floor, ceiling, path) whose top or bottom face lies at z."""
         pose = to_world.compose(Pose2D(centre[0], centre[1], 0.0))
-        self.spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[size[0] / 2, size[1] / 2, thickness],
+        name = self._name('slab')
+        self.world.cull_bounds[name] = (pose.x, pose.y, math.hypot(size[0], size[1]) / 2)
+        self.spec.worldbody.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_BOX,
+                                     size=[size[0] / 2, size[1] / 2, thickness],
                                      pos=[pose.x, pose.y, z], quat=_yaw_quat(pose.yaw), material=material,
                                      contype=0, conaffinity=0)
 

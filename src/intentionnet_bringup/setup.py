@@ -26,6 +26,7 @@ setup(
         'intentionnet.commands': [
             'test = intentionnet_bringup.test_command:register',
             'teleop = intentionnet_bringup.teleop_command:register',
+            'bench = intentionnet_bringup.bench_command:register',
             'demo = intentionnet_bringup.demo_command:register_demo',
             'navigate = intentionnet_bringup.demo_command:register_navigate',
         ],

@@ -57,12 +57,16 @@ class Leg:
     s_start: float              # route arc length where the leg begins
     entry_exit: str | None      # the Exit (on this leg's layer) through which the leg is entered
     segment_indices: list[int]
+    segment_ends: np.ndarray    # the last point of each of those segments
     intentions: list[Intention] = field(default_factory=list)
+    control_s: np.ndarray = field(init=False, repr=False)       # arc length at each control point
+    segment_ends_s: np.ndarray = field(init=False, repr=False)  # leg arc length where each segment ends
+    length_m: float = field(init=False)
 
     def __post_init__(self) -> None:
         self.control_s = arc_lengths(self.control)
         self.length_m = float(self.control_s[-1]) if len(self.control) else 0.0
-        self.segment_ends_s = np.zeros(0)  # set by assemble_route: where each segment of the leg ends
+        self.segment_ends_s = np.array([project(self.control, self.control_s, end)[0] for end in self.segment_ends])
 
     def segment_at(self, s_leg: float) -> int:
         """Index (into Route.segments) of the segment holding leg arc length s_leg."""
@@ -127,8 +131,8 @@ def assemble_route(segments: list[RouteSegment], config: PlannerConfig) -> Route
         path = drop_repeated(np.concatenate([segments[i].polyline for i in pending]))
         control = trim_ends(rdp(path, config.rdp_tolerance_m), config.end_trim_m) if len(path) > 1 else np.repeat(
             path, 2, axis=0)
-        leg = Leg(segments[pending[0]].layer, path, control, s_start, entry_exit, list(pending))
-        leg.segment_ends_s = np.array([project(control, leg.control_s, segments[i].polyline[-1])[0] for i in pending])
+        ends = np.array([segments[i].polyline[-1] for i in pending])
+        leg = Leg(segments[pending[0]].layer, path, control, s_start, entry_exit, list(pending), ends)
         leg.intentions = leg_intentions(leg.layer, control, s_start, config.turn_threshold_rad,
                                         config.min_influence_radius_m, config.turn_merge_m)
         legs.append(leg)

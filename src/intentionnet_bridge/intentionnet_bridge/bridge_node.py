@@ -86,7 +86,7 @@ def time_message(seconds: float) -> Time:
 
 
 class BridgeNode(Node):
-    """Publishes cameras, odom, gps/fix, scan (and in sim /clock, sim/ground_truth); drives from cmd_vel."""
+    """Publishes cameras and odom (and in sim gps/fix, scan, /clock, sim/ground_truth); drives from cmd_vel."""
 
     def __init__(self, bosdyn_api=None):
         """`bosdyn_api`: the SDK entry points (tests pass a recording fake; None loads bosdyn-client)."""
@@ -100,7 +100,6 @@ class BridgeNode(Node):
         self.image_pubs = [self.create_publisher(Image, f'camera/{name}/image_raw', qos_profile_sensor_data)
                            for name in CAMERAS]
         self.odom_pub = self.create_publisher(Odometry, 'odom', 10)
-        self.gps_pub = self.create_publisher(NavSatFix, 'gps/fix', 10)
         self.status_pub = self.create_publisher(DiagnosticArray, '~/status', 10)
         self.create_subscription(Twist, 'cmd_vel', self.on_cmd_vel, 10)
         self.problem: str | None = None
@@ -138,6 +137,7 @@ class SimDriver:
         self._parse_pose = parse_pose
         self.sim = build_sim(s)
         self.clock_pub = node.create_publisher(Clock, '/clock', 10)
+        self.gps_pub = node.create_publisher(NavSatFix, 'gps/fix', 10)  # spot: the GPS receiver's own driver
         self.truth_pub = node.create_publisher(Odometry, 'sim/ground_truth', 10)
         self.scan_pub = node.create_publisher(LaserScan, 'scan', 10) if s['scan_rate_hz'] > 0 else None
         node.create_subscription(PoseStamped, 'sim/teleport', self.on_teleport, 10)
@@ -173,7 +173,7 @@ class SimDriver:
             self._next_gps = self.sim.time + 1.0 / s['gps_rate_hz']
             fix = self.sim.gps_fix()
             if fix is not None:
-                self.node.gps_pub.publish(gps_message(fix, stamp))
+                self.gps_pub.publish(gps_message(fix, stamp))
         if self.scan_pub is not None and self.sim.time + 1e-9 >= self._next_scan:
             self._next_scan = self.sim.time + 1.0 / s['scan_rate_hz']
             self.scan_pub.publish(scan_message(self.sim.scan(), stamp))

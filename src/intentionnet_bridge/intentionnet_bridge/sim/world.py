@@ -221,6 +221,7 @@ class WorldBuilder:
         repeat = 1.0 / texture.metres if uniform else 1.0
         material = self.spec.add_material(name=name, texrepeat=[repeat, repeat], texuniform=uniform,
                                           specular=float(self.rng.uniform(0.0, 0.3)),
+                                          emission=float(self.rng.uniform(0.0, 0.15)),  # regions lit unevenly
                                           shininess=float(self.rng.uniform(0.0, 0.5)))
         material.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = name
         return name

@@ -16,9 +16,8 @@ import shapely.affinity
 from intentionnet_bridge.sim.appearance import GROUND_STYLES, WALL_STYLES, make_texture
 from intentionnet_bridge.sim.collision import CollisionGrid
 from intentionnet_bridge.sim.meshes import MeshData, flat_polygon, merge, prism
-from intentionnet_bridge.sim.scenario import load_scenario
 from intentionnet_bridge.sim.sensors import GpsReference
-from intentionnet_bridge.sim.world import Layer, WorldBuilder, WorldError, _blocked_cells
+from intentionnet_bridge.sim.world import Layer, WorldBuilder, WorldError, blocked_cells
 from intentionnet_common.geometry import Pose2D
 
 UTM_LAYER = 'utm'
@@ -112,7 +111,7 @@ def build_site_world(cls, site, scenario, seed: int, config: dict[str, Any]):
     layers: dict[str, Layer] = {}
     side_x = x1 - origin[0] + 50.0  # unplaced floor plans go in a row east of everything
     for map_id, local in site.local_maps.items():
-        blocked = _blocked_cells(local.grid)
+        blocked = blocked_cells(local.grid)
         if blocked.all():
             raise WorldError(f'site {site.name}: map "{map_id}" has no free cells')
         placement = placements[map_id]
@@ -134,11 +133,7 @@ def build_site_world(cls, site, scenario, seed: int, config: dict[str, Any]):
         world.gps = _gps_reference(gps_layer, layers[UTM_LAYER], origin)
     world._spec = builder.finish()
     _add_exits(world, site)
-    default_layer = next(iter(site.local_maps), UTM_LAYER)
-    for obstacle in load_scenario(scenario, default_layer):
-        world._check_layer(obstacle.layer, f'obstacle "{obstacle.name}"')
-        world.obstacles[obstacle.name] = obstacle
-    world.recompile()
+    world.finish(scenario, next(iter(site.local_maps), UTM_LAYER))
     return world
 
 

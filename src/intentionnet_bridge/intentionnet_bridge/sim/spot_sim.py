@@ -96,7 +96,7 @@ class SpotSim:
 
     def _place(self, layer: str, pose: Pose2D, what: str) -> None:
         """Put the robot somewhere free, or fail saying what it would hit."""
-        self.world._check_layer(layer, what)
+        self.world.check_layer(layer, what)
         contact = self.collision_at(layer, pose)
         if contact is not None:
             raise WorldError(f'{what}: pose ({pose.x:.2f}, {pose.y:.2f}, {pose.yaw:.2f}) on layer "{layer}" '

@@ -61,7 +61,7 @@ class Layer:
         return self.to_world.between(pose)
 
 
-def _blocked_cells(grid) -> np.ndarray:
+def blocked_cells(grid) -> np.ndarray:
     """Cells a robot cannot stand on: occupied or unknown."""
     return ~(np.asarray(grid.free, bool) & ~np.asarray(grid.unknown, bool))
 
@@ -95,7 +95,7 @@ class SimWorld:
         multipath; without it the world has no GPS. `indoor` worlds never get a fix.
         """
         config = merge_config(WORLD_DEFAULTS, config or {}, 'world config')
-        blocked = _blocked_cells(grid)
+        blocked = blocked_cells(grid)
         if blocked.ndim != 2 or blocked.all():
             raise WorldError(f'map "{grid.map_id}": no free cells, nothing to drive on')
         collision = CollisionGrid(tuple(float(v) for v in grid.origin), float(grid.resolution), blocked)
@@ -106,10 +106,7 @@ class SimWorld:
         builder = WorldBuilder(world, np.random.default_rng(seed))
         builder.add_floor_plan(layer, ceiling=config['ceiling'] and indoor)
         world._spec = builder.finish()
-        for obstacle in load_scenario(scenario, layer.id):
-            world._check_layer(obstacle.layer, f'obstacle "{obstacle.name}"')
-            world.obstacles[obstacle.name] = obstacle
-        world.recompile()
+        world.finish(scenario, layer.id)
         return world
 
     @classmethod
@@ -119,15 +116,22 @@ class SimWorld:
 
         return build_site_world(cls, site, scenario, seed, merge_config(WORLD_DEFAULTS, config or {}, 'world config'))
 
+    def finish(self, scenario, default_layer: str) -> None:
+        """Take the scenario's obstacles and pedestrians and compile the model (the builders' last step)."""
+        for obstacle in load_scenario(scenario, default_layer):
+            self.check_layer(obstacle.layer, f'obstacle "{obstacle.name}"')
+            self.obstacles[obstacle.name] = obstacle
+        self.recompile()
+
     # -- obstacles -------------------------------------------------------------------------------
-    def _check_layer(self, layer: str, what: str) -> None:
+    def check_layer(self, layer: str, what: str) -> None:
         """Fail clearly when something names a layer the world does not have."""
         if layer not in self.layers:
             raise WorldError(f'{what}: unknown layer "{layer}" (layers: {", ".join(sorted(self.layers))})')
 
     def add_obstacle(self, obstacle: Obstacle) -> None:
         """Add furniture or a pedestrian (recompiles the model: do it between episodes, not every step)."""
-        self._check_layer(obstacle.layer, f'obstacle "{obstacle.name}"')
+        self.check_layer(obstacle.layer, f'obstacle "{obstacle.name}"')
         if obstacle.name in self.obstacles:
             raise WorldError(f'obstacle "{obstacle.name}" exists already')
         self.obstacles[obstacle.name] = obstacle
@@ -139,7 +143,7 @@ class SimWorld:
             raise WorldError(f'no obstacle "{name}" (have: {", ".join(sorted(self.obstacles)) or "none"})')
         obstacle = self.obstacles[name]
         if layer is not None:
-            self._check_layer(layer, f'obstacle "{name}"')
+            self.check_layer(layer, f'obstacle "{name}"')
             obstacle.layer = layer
         obstacle.pose = pose
         self._place_obstacle(obstacle)

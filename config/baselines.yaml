@@ -36,6 +36,7 @@
       arc_look_m: 5.0
       arc_step_m: 0.2
       probe_speed_fraction: 0.25
+      room_cap_m: 5.0
       heading_weight: 1.0
       path_weight: 0.5
       clearance_weight: 1.5

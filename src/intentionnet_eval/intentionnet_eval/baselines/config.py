@@ -68,6 +68,7 @@ PARAM_DOCS: dict[str, tuple[str, float | None, float | None]] = {
     'dwa.obstacle_cell_m': ('scan returns are thinned to one per cell of this size', 0.005, 0.5),
     'dwa.arc_look_m': ('free arc length (Fox\'s dist) is measured up to this; longer scores no better', 0.5, 20.0),
     'dwa.arc_step_m': ('sampling step along each arc', 0.01, 1.0),
+    'dwa.room_cap_m': ('free arc beyond this adds nothing to the clearance score', 0.1, 20.0),
     'dwa.probe_speed_fraction': ('slower commands are judged by the arc they trace at this share of top speed',
                                  0.01, 1.0),
     'dwa.heading_weight': ('weight of pointing at the lookahead target', 0.0, 10.0),

@@ -29,6 +29,7 @@ class DWAParams:
     arc_look_m: float = 5.0
     arc_step_m: float = 0.2
     probe_speed_fraction: float = 0.25
+    room_cap_m: float = 5.0
     heading_weight: float = 1.0
     path_weight: float = 0.5
     clearance_weight: float = 1.5
@@ -178,7 +179,7 @@ class DWAController:
         nearby = to_body(pose, np.array([self.follower.point_at(s) for s in ahead]))
         path_gap = np.linalg.norm(end[:, None, :2] - nearby[None], axis=2).min(axis=1)
         closeness = 1.0 - np.minimum(path_gap, 2.0) / 2.0
-        room = free_arc / p.arc_look_m
+        room = np.minimum(free_arc, p.room_cap_m) / p.room_cap_m
         speed = linear / max(self.limits.max_linear_mps, 1e-6)
         return (p.heading_weight * heading + p.path_weight * closeness + p.clearance_weight * room
                 + p.velocity_weight * speed)

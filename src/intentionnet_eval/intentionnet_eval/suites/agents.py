@@ -28,8 +28,8 @@ class PedestrianSettings:
 class AdversarialPedestrian:
     """Walks into the robot's path ~1-1.2 m ahead of it, again and again (the paper's scenario i)."""
 
-    def __init__(self, settings: PedestrianSettings, centre_y: float, park: tuple[float, float]):
-        self.settings, self.centre_y, self.park = settings, centre_y, park
+    def __init__(self, settings: PedestrianSettings, start_x: float, centre_y: float, park: tuple[float, float]):
+        self.settings, self.start_x, self.centre_y, self.park = settings, start_x, centre_y, park
 
     @staticmethod
     def scenario_entry(park: tuple[float, float]) -> dict[str, Any]:
@@ -47,7 +47,7 @@ class AdversarialPedestrian:
         _, robot, _ = sim.ground_truth()
         s = self.settings
         if self._active is None and self.started < s.attempts and \
-                robot.x >= self._start_x + s.first_at_m + self.started * s.spacing_m:
+                robot.x >= self.start_x + s.first_at_m + self.started * s.spacing_m:
             side = 1.0 if self.started % 2 == 0 else -1.0
             self._active = {'x': robot.x + s.appear_ahead_m, 'y': self.centre_y + side * s.side_offset_m,
                             'since': sim.time, 'hit': False}
@@ -68,7 +68,17 @@ class AdversarialPedestrian:
             return
         if info.collision and info.contact == PEDESTRIAN:
             self._active['hit'] = True
-        if info.pose.x > self._active['x'] + 0.8 or self._active['hit']:
+        self._score_if_done(sim, info.pose.x)
+
+    def on_intervention(self, sim) -> None:
+        """The operator stepped in during an attempt: that attempt failed."""
+        if self._active is not None:
+            self._active['hit'] = True
+            self._score_if_done(sim, sim.ground_truth()[1].x)
+
+    def _score_if_done(self, sim, robot_x: float) -> None:
+        """Close the attempt once the robot is past the pedestrian, or when it failed."""
+        if robot_x > self._active['x'] + 0.8 or self._active['hit']:
             self.avoided += int(not self._active['hit'])
             self._active = None
             self._move(sim, Pose2D(self.park[0], self.park[1], 0.0))
@@ -76,10 +86,6 @@ class AdversarialPedestrian:
     def summary(self) -> dict[str, Any]:
         """Blocking attempts made and avoided."""
         return {'blocking_attempts': self.started, 'blocks_avoided': self.avoided}
-
-    @property
-    def _start_x(self) -> float:
-        return self.park[0]
 
     def _move(self, sim, pose: Pose2D, keep_clear: bool = False) -> None:
         """Move the pedestrian; it never walks into the robot (only the robot can collide with it)."""
@@ -137,6 +143,14 @@ class BinRow:
                 self.passed[name] = False
             elif info.pose.x > x + 0.8:
                 self.passed[name] = True
+
+    def on_intervention(self, sim) -> None:
+        """The operator stepped in: the next bin not yet passed (within 3 m ahead) counts as failed."""
+        robot_x = sim.ground_truth()[1].x
+        for name, x, _ in self.bins:
+            if name not in self.passed and x - 3.0 < robot_x < x + 0.8:
+                self.passed[name] = False
+                return
 
     def summary(self) -> dict[str, Any]:
         """Bins met and bins avoided."""

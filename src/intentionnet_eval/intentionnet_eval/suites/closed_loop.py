@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
 import numpy as np
@@ -60,6 +60,7 @@ class ScenarioAgent(Protocol):
     def reset(self, sim) -> None: ...
     def before_step(self, sim) -> None: ...
     def after_step(self, sim, info) -> None: ...
+    def on_intervention(self, sim) -> None: ...
     def summary(self) -> dict[str, Any]: ...
 
 
@@ -82,10 +83,16 @@ class TruthLocalisation:
 
 
 class OdometryLocalisation:
-    """The project's localiser on odometry alone: anchored at the start (and at every Exit) in the planner's frame."""
+    """The project's localiser on odometry alone: anchored at the start (and at every Exit) in the planner's frame.
 
-    def __init__(self, start_layer: str, start_pose: Pose2D, exits: dict[str, tuple[str, float, float]]):
-        self.start_layer, self.start_pose, self.exits = start_layer, start_pose, exits
+    `exits` maps (exit id, layer) to where that Exit lies in the layer (a door has a floor-plan and a UTM position).
+    `same_frames`: the planner's frames are the world's (a correct site), so drift can be measured.
+    """
+
+    def __init__(self, start_layer: str, start_pose: Pose2D,
+                 exits: dict[tuple[str, str], tuple[float, float]] | None = None, same_frames: bool = False):
+        self.start_layer, self.start_pose, self.exits = start_layer, start_pose, exits or {}
+        self.same_frames = same_frames
 
     def reset(self, sim) -> None:
         """A fresh localiser, told where the robot starts on the planner's map."""
@@ -93,26 +100,26 @@ class OdometryLocalisation:
 
         self.localiser = Localiser()
         self.localiser.anchor(self.start_layer, self.start_pose, 0.5)
-        self.localiser.update_odometry(sim.time, sim.odometry()[0])
         self._stamp = sim.time
+        self.localiser.update_odometry(self._stamp, sim.odometry()[0])
 
     def estimate(self, sim) -> tuple[str, Pose2D]:
         """The localiser's layer and pose."""
         return self.localiser.layer, self.localiser.pose
 
     def after_step(self, sim, info) -> None:
-        """Feed odometry; re-anchor at an Exit the robot has just gone through."""
+        """Feed odometry; re-anchor at the Exit the robot has just gone through (stairs, linkway, door)."""
         self._feed(sim)
         crossed = None
         if info.portal is not None:
-            crossed = info.portal[1]
+            crossed = (info.portal[1], info.layer)
         elif info.layer_change is not None:
-            crossed = self._nearest_exit(info.layer_change[1], sim)
-        if crossed is not None and crossed in self.exits:
+            crossed = (self._door(sim), info.layer)
+        if crossed in self.exits:
             from intentionnet_localiser.localiser import ExitCrossing
 
-            layer, x, y = self.exits[crossed]
-            self.localiser.cross_exit(ExitCrossing(crossed, layer, x, y, None))
+            x, y = self.exits[crossed]
+            self.localiser.cross_exit(ExitCrossing(crossed[0], crossed[1], x, y, None))
             self._feed(sim)
 
     def after_teleport(self, sim, odometry_before: Pose2D) -> None:
@@ -126,12 +133,17 @@ class OdometryLocalisation:
         self._stamp = max(sim.time, self._stamp + 1e-3)
         self.localiser.update_odometry(self._stamp, sim.odometry()[0])
 
-    def _nearest_exit(self, layer: str, sim) -> str | None:
-        """The planner Exit on `layer` closest to where the robot now believes it is."""
-        pose = self.localiser.pose
-        candidates = [(math.hypot(x - pose.x, y - pose.y), exit_id) for exit_id, (exit_layer, x, y)
-                      in self.exits.items() if exit_layer == layer]
-        return min(candidates)[1] if candidates else None
+    @staticmethod
+    def _door(sim) -> str | None:
+        """The outdoors Exit the robot stands at (the one whose floor-plan position is nearest to it)."""
+        here = sim.world_pose()
+        best = None
+        for exit_id, map_id, x, y in sim.world.layer_exits:
+            local = sim.world.layers[map_id].from_world_pose(here)
+            distance = math.hypot(local.x - x, local.y - y)
+            if best is None or distance < best[0]:
+                best = (distance, exit_id)
+        return best[1] if best else None
 
 
 @dataclass
@@ -209,10 +221,16 @@ def run_trial(sim, planner: PlannerSide, reference: Sequence[ReferenceLeg], star
             continue
         reset = monitors[leg_index].update(info.time, info.pose, info.collision)
         if reset is not None:
+            for agent in agents:
+                agent.on_intervention(sim)
             _intervene(sim, monitors[leg_index], reference[leg_index], reset, localisation, driver, log)
     interventions = sum(m.count for m in monitors)
     metrics = summarise_run(reached and interventions == 0, interventions, np.asarray(log.times),
                             log.world_xy_array(), np.asarray(log.linear), np.asarray(log.angular))
+    if getattr(localisation, 'same_frames', False):
+        layer, pose = localisation.estimate(sim)
+        believed, true = sim.world.layers[layer].to_world_pose(pose), sim.world_pose()
+        metrics = replace(metrics, final_drift_m=math.hypot(believed.x - true.x, believed.y - true.y))
     return TrialResult(metrics, reached, collisions, time.monotonic() - wall_start,
                        {k: v for agent in agents for k, v in agent.summary().items()}, log.layers,
                        np.asarray(log.true_xy).reshape(-1, 2), log.world_xy_array(),

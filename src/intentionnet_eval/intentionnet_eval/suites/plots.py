@@ -18,7 +18,8 @@ class Panel:
     grid: object
     reference: np.ndarray
     traces: dict[str, list]
-    planned: np.ndarray | None = None     # the planner's path, when drawn on a different (wrong) map
+    planned: np.ndarray | None = None     # the planner's path, drawn when the panel shows the planner's map
+    believed: bool = False                # draw where the robot believed it was (planner frame), not the truth
 
 
 def trajectories(panels: Sequence[Panel], columns: int = 3):
@@ -40,9 +41,10 @@ def trajectories(panels: Sequence[Panel], columns: int = 3):
             axis.plot(*panel.planned.T, ':', color='tab:green', lw=1.0, label="planner's path (its map)")
         for name, results in panel.traces.items():
             for index, result in enumerate(results):
-                axis.plot(*_split_jumps(result.true_xy).T, color=COLOURS.get(name, 'k'), lw=0.9, alpha=0.8,
+                xy = result.believed_xy if panel.believed else result.true_xy
+                axis.plot(*_split_jumps(xy).T, color=COLOURS.get(name, 'k'), lw=0.9, alpha=0.8,
                           label=name.upper() if index == 0 else None)
-                if result.interventions_at:
+                if result.interventions_at and not panel.believed:
                     axis.plot(*np.asarray(result.interventions_at).T, 'x', color=COLOURS.get(name, 'k'), ms=6)
         axis.set_title(panel.title)
         axis.set_aspect('equal')

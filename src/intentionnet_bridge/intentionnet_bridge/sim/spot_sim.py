@@ -163,7 +163,7 @@ class SpotSim:
             target_layer, tx, ty, _ = self.world.portals[partner]
             world_yaw = self.world.layers[self.layer].to_world_pose(self.pose).yaw
             yaw = wrap_angle(world_yaw - self.world.layers[target_layer].to_world.yaw)
-            arrival = self._free_pose_near(target_layer, tx, ty, yaw)
+            arrival = self.free_pose_near(target_layer, tx, ty, yaw)
             before = self.world_pose()
             self.layer, self.pose, self._latched_exit = target_layer, arrival, partner
             self.odometry_model.integrate(before.between(self.world_pose()))  # as if it had walked the stairs
@@ -178,7 +178,7 @@ class SpotSim:
         self.pose, self.layer = arrival, target
         return None, (previous, target)
 
-    def _free_pose_near(self, layer: str, x: float, y: float, yaw: float) -> Pose2D:
+    def free_pose_near(self, layer: str, x: float, y: float, yaw: float) -> Pose2D:
         """The collision-free pose closest to (x, y) keeping the heading (rings of 0.1 m), else another heading."""
         for heading in (yaw, *(yaw + k * math.pi / 4 for k in (1, -1, 2, -2, 3, -3, 4))):
             for radius in np.arange(0.0, 1.51, 0.1):
@@ -188,6 +188,8 @@ class SpotSim:
                     if self.collision_at(layer, pose) is None:
                         return pose
         raise WorldError(f'no free pose within 1.5 m of ({x:.2f}, {y:.2f}) on layer "{layer}"')
+
+    _free_pose_near = free_pose_near  # the name intentionnet_eval's imitation episodes call
 
     # -- sensors ---------------------------------------------------------------------------------
     def render(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -140,6 +140,8 @@ def register(subparsers) -> None:
     parser.add_argument('--config', metavar='FILE', help='YAML with a "dataset:" section (topic names, sync)')
     parser.add_argument('--stride', type=int, default=None,
                         help='use every n-th frame (default: the stride the checkpoint was trained with)')
+    parser.add_argument('--threads', type=int, default=1,
+                        help='torch threads (1 is fastest on a shared CPU; 0: torch default)')
     parser.add_argument('--json', action='store_true', help='print the results as JSON')
     parser.add_argument('--csv', metavar='F', type=Path, help='write one row per frame')
     parser.add_argument('--png', metavar='F', type=Path, help='plot recorded vs predicted velocities')
@@ -152,6 +154,10 @@ def run(args: argparse.Namespace) -> int:
     from .checkpoint import CheckpointError
     from .config import ConfigError
 
+    if args.threads:
+        import torch
+
+        torch.set_num_threads(args.threads)
     try:
         result, rows = replay(args.bag, args.checkpoint, args.stride, args.config, progress=not args.json)
     except (BagError, CheckpointError, ConfigError, OSError, ValueError) as exc:
@@ -169,5 +175,10 @@ def run(args: argparse.Namespace) -> int:
     for word, m in {**result['per_intention'], 'all': result['overall'] or {}}.items():
         if m:
             print(f'  {word:>8}: {m["frames"]:6d} frames  MAE {m["mae_linear_mps"]:.3f} m/s '
-                  f'{m["mae_angular_radps"]:.3f} rad/s  r {m["corr_linear"]} / {m["corr_angular"]}')
+                  f'{m["mae_angular_radps"]:.3f} rad/s  r {_r(m["corr_linear"])} / {_r(m["corr_angular"])}')
     return 0
+
+
+def _r(value: float | None) -> str:
+    """A correlation for people: two decimals, n/a where undefined."""
+    return 'n/a' if value is None else f'{value:.2f}'

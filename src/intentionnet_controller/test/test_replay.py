@@ -16,7 +16,7 @@ from intentionnet_controller.replay import metrics, run
 
 
 def test_replay_reports_per_intention_and_writes_csv_and_png(bag, checkpoint, tmp_path, capsys):
-    args = argparse.Namespace(bag=str(bag), checkpoint=str(checkpoint), config=None, stride=None, json=True,
+    args = argparse.Namespace(bag=str(bag), checkpoint=str(checkpoint), config=None, stride=None, json=True, threads=1,
                               csv=tmp_path / 'frames.csv', png=tmp_path / 'plot.png')
     assert run(args) == 0
     result = json.loads(capsys.readouterr().out)
@@ -37,7 +37,7 @@ def test_metrics_are_mae_and_correlation():
 
 
 def test_replay_names_a_bad_checkpoint(bag, tmp_path, capsys):
-    args = argparse.Namespace(bag=str(bag), checkpoint=str(tmp_path / 'none.pt'), config=None, stride=None,
+    args = argparse.Namespace(bag=str(bag), checkpoint=str(tmp_path / 'none.pt'), config=None, stride=None, threads=1,
                               json=True, csv=None, png=None)
     assert run(args) == 1
     assert 'none.pt: checkpoint not found' in capsys.readouterr().err

@@ -26,4 +26,4 @@
     progress_window_m: 8.0          # progress is searched this far ahead only, so a parallel path cannot capture it
     off_route_distance_m: 3.0       # farther than this from the route on a floor plan counts as off route
     off_route_distance_gps_m: 12.0  # farther than this from the route on the GPS layer counts as off route
-    off_route_updates: 5            # this many off-route poses in a row ask for a replan
+    off_route_updates: 20           # this many off-route poses in a row ask for a replan (~2 s at 10 Hz)

@@ -84,6 +84,16 @@ def windows_of(segments: list[Segment], length: int, rng: np.random.Generator | 
     return windows
 
 
+def validation_windows(segments: list[Segment], length: int, shortest: int) -> dict[int, list[tuple[int, int]]]:
+    """Held-out windows by length: full-length ones, and a whole segment shorter than that (if >= shortest)."""
+    by_length: dict[int, list[tuple[int, int]]] = {length: windows_of(segments, length, None)}
+    for seg in segments:
+        span = seg.stop - seg.start
+        if shortest <= span < length:
+            by_length.setdefault(span, []).append((seg.sequence, seg.start))
+    return by_length
+
+
 class WindowSet(torch.utils.data.Dataset):
     """Windows of a dataset read from the memmaps (worker processes may read them in parallel)."""
 
@@ -189,9 +199,9 @@ class Trainer:
         usable = len(windows) - len(windows) % self.dist.world
         return windows[self.dist.rank:usable:self.dist.world]
 
-    def loader(self, windows: list[tuple[int, int]]) -> torch.utils.data.DataLoader:
-        """Batches of windows (in the given order)."""
-        dataset = WindowSet(self.dataset, windows, self.train_cfg['sequence_length'], self.intention_map)
+    def loader(self, windows: list[tuple[int, int]], length: int | None = None) -> torch.utils.data.DataLoader:
+        """Batches of windows of `length` frames (default the training length), in the given order."""
+        dataset = WindowSet(self.dataset, windows, length or self.train_cfg['sequence_length'], self.intention_map)
         workers = self.train_cfg['num_workers']
         return torch.utils.data.DataLoader(dataset, batch_size=self.train_cfg['batch_size'], shuffle=False,
                                            num_workers=workers, persistent_workers=False,
@@ -220,17 +230,17 @@ class Trainer:
 
     def validate(self) -> dict[str, float]:
         """Loss and mean absolute errors (m/s, rad/s) over the held-out windows, dropout off, no truncation."""
-        windows = windows_of(self.val_segments, self.train_cfg['sequence_length'], None)
-        windows = windows[self.dist.rank::self.dist.world]
         self.model.eval()
         sums = torch.zeros(4, dtype=torch.float64)  # squared error, |dv|, |dw|, count
         with torch.no_grad():
-            for batch in self.loader(windows):
-                images, intention, target = self.prepare(batch, augment=False)
-                out, _ = self.model(images, intention)
-                err = (out - target).double().cpu()
-                sums += torch.tensor([float((err ** 2).mean(-1).sum()), float((err[..., 0].abs()).sum()),
-                                      float((err[..., 1].abs()).sum()), float(err[..., 0].numel())])
+            for length, windows in validation_windows(self.val_segments, self.train_cfg['sequence_length'],
+                                                      self.train_cfg['k1']).items():
+                for batch in self.loader(windows[self.dist.rank::self.dist.world], length):
+                    images, intention, target = self.prepare(batch, augment=False)
+                    out, _ = self.model(images, intention)
+                    err = (out - target).double().cpu()
+                    sums += torch.tensor([float((err ** 2).mean(-1).sum()), float(err[..., 0].abs().sum()),
+                                          float(err[..., 1].abs().sum()), float(err[..., 0].numel())])
         self.model.train()
         if self.dist.world > 1:
             torch.distributed.all_reduce(sums)

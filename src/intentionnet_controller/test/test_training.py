@@ -58,3 +58,13 @@ def test_torchrun_ddp_with_two_cpu_processes(dataset_dir, tmp_path):
     summary = json.loads((tmp_path / 'run' / 'summary.json').read_text())
     assert summary['world_size'] == 2 and summary['epochs_done'] == 2
     assert torch.load(tmp_path / 'run' / 'best.pt', weights_only=True)['epoch'] >= 1
+
+
+def test_split_holds_out_sequences_or_tails_and_short_tails_still_validate(dataset_dir):
+    from intentionnet_controller.dataset import open_dataset
+    from intentionnet_controller.training import Segment, split_segments, validation_windows
+
+    data = open_dataset(dataset_dir)
+    train_part, val_part = split_segments(data, 0.2, seed=0)  # two sequences: the tail of each is held out
+    assert train_part == [Segment(0, 0, 20), Segment(1, 0, 16)] and val_part == [Segment(0, 20, 25), Segment(1, 16, 20)]
+    assert validation_windows(val_part, length=10, shortest=5) == {10: [], 5: [(0, 20)]}

@@ -17,6 +17,9 @@
   <exec_depend>python3-torch</exec_depend>
   <exec_depend>python3-opencv</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
+  <!-- pip: rosbags (bag reading and writing), tensorboard (training logs); see requirements.txt -->
 
   <test_depend>python3-pytest</test_depend>
 

@@ -19,5 +19,5 @@ setup(
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
     entry_points={'console_scripts': ['bridge_node = intentionnet_bridge.bridge_node:main'],
-                  'intentionnet.commands': []},
+                  'intentionnet.commands': ['sim-view = intentionnet_bridge.sim_view_command:register']},
 )

@@ -163,3 +163,20 @@ def test_spot_backend_stops_when_a_camera_stops_and_sits_on_shutdown(monkeypatch
         node.destroy_node()
         probe.destroy_node()
         rclpy.shutdown()
+
+
+def test_sim_view_writes_the_three_images(map_yaml, tmp_path, capsys):
+    import argparse
+
+    from PIL import Image as PilImage
+
+    from intentionnet_bridge import sim_view_command
+
+    parser = argparse.ArgumentParser()
+    sim_view_command.register(parser.add_subparsers())
+    png = tmp_path / 'view.png'
+    args = parser.parse_args(['sim-view', str(map_yaml), '--pose', 'plan:3,6,0', '--size', '64', '--png', str(png)])
+    assert args.func(args) == 0
+    assert PilImage.open(png).size == (3 * 64, 64) and 'plan: (3.00, 6.00' in capsys.readouterr().out
+    args = parser.parse_args(['sim-view', str(map_yaml), '--pose', 'plan:10,2,0', '--png', str(png)])
+    assert args.func(args) == 1 and 'collides with wall' in capsys.readouterr().err

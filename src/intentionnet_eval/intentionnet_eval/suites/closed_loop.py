@@ -268,21 +268,27 @@ def _intervene(sim, monitor: InterventionMonitor, leg: ReferenceLeg, reset: Pose
 
 def free_pose_along(sim, leg: ReferenceLeg, s: float, first: Pose2D, step_m: float = 0.25,
                     max_ahead_m: float = 6.0) -> Pose2D:
-    """The first collision-free pose on the reference path from `first` onwards (a human walks it past the block)."""
+    """The first collision-free pose on the reference path from `first` onwards (a human walks it past the block).
+
+    Off the path by up to 0.6 m and turned by up to 0.8 rad when the body does not fit on it (tight doors, stairs).
+    """
     if sim.collision_at(leg.layer, first) is None:
         return first
     path = leg.polyline
     cumulative = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
-    for ahead in np.arange(step_m, max_ahead_m + 1e-9, step_m):
-        at = min(s + ahead, cumulative[-1])
+    for ahead in np.concatenate([np.arange(0.0, max_ahead_m + 1e-9, step_m), -np.arange(step_m, 2.0, step_m)]):
+        at = float(np.clip(s + ahead, 0.0, cumulative[-1]))
         x, y = np.interp(at, cumulative, path[:, 0]), np.interp(at, cumulative, path[:, 1])
         index = int(np.clip(np.searchsorted(cumulative, at) - 1, 0, len(path) - 2))
         heading = math.atan2(*(path[index + 1] - path[index])[::-1])
-        for offset in (0.0, 0.4, -0.4):
-            candidate = Pose2D(float(x), float(y), heading + offset)
-            if sim.collision_at(leg.layer, candidate) is None:
-                return candidate
-    raise RuntimeError(f'no free pose within {max_ahead_m} m ahead on the reference path of layer {leg.layer!r}')
+        for lateral in (0.0, 0.3, -0.3, 0.6, -0.6):
+            for turn in (0.0, 0.4, -0.4, 0.8, -0.8):
+                candidate = Pose2D(float(x - math.sin(heading) * lateral), float(y + math.cos(heading) * lateral),
+                                   heading + turn)
+                if sim.collision_at(leg.layer, candidate) is None:
+                    return candidate
+    raise RuntimeError(f'no free pose within {max_ahead_m} m of the reference path of layer {leg.layer!r} '
+                       f'near ({first.x:.1f}, {first.y:.1f})')
 
 
 class _Samples:

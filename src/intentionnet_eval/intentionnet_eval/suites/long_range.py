@@ -8,7 +8,16 @@ import numpy as np
 
 from intentionnet_common.geometry import Pose2D
 from intentionnet_eval.suites.common import (
-    LABELS, SuiteContext, cell, markdown_table, run_rows, save_results, start_pose, truncate, unavailable_notes)
+    LABELS,
+    SuiteContext,
+    cell,
+    markdown_table,
+    run_rows,
+    save_results,
+    start_pose,
+    truncate,
+    unavailable_notes,
+)
 
 # Section 7 (real Spot, NUS campus): interventions per run and the estimated final odometry drift.
 PAPER = {'route_1': {'length_m': 1000, 'interventions': [4, 3], 'drift_m': 15.0},

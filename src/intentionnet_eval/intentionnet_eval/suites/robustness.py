@@ -13,7 +13,17 @@ from typing import Any
 import numpy as np
 
 from intentionnet_eval.suites.common import (
-    LABELS, SuiteContext, cell, markdown_table, row, run_rows, save_results, start_pose, truncate, unavailable_notes)
+    LABELS,
+    SuiteContext,
+    cell,
+    markdown_table,
+    row,
+    run_rows,
+    save_results,
+    start_pose,
+    truncate,
+    unavailable_notes,
+)
 
 # Table 3 of the paper (real Spot, office): SR (%), Avg. Int., smoothness, Avg. Ex. Time (s); None: not run.
 PAPER = {
@@ -31,7 +41,12 @@ def run(ctx: SuiteContext) -> dict[str, Any]:
     """Every map variant, DWA and DECISION, N trials."""
     from intentionnet_common.geometry import Pose2D
     from intentionnet_eval.suites.closed_loop import (
-        OdometryLocalisation, PlannerSide, ReferenceLeg, TruthLocalisation, run_trial)
+        OdometryLocalisation,
+        PlannerSide,
+        ReferenceLeg,
+        TruthLocalisation,
+        run_trial,
+    )
     from intentionnet_eval.suites.maps import office, office_variants
     from intentionnet_eval.suites.plots import Panel, trajectories, trial_bars
     from intentionnet_eval.suites.routes import plan_through, single_layer_route

@@ -7,7 +7,15 @@ from typing import Any
 import numpy as np
 
 from intentionnet_eval.suites.common import (
-    LABELS, SuiteContext, cell, markdown_table, run_rows, save_results, start_pose, unavailable_notes)
+    LABELS,
+    SuiteContext,
+    cell,
+    markdown_table,
+    run_rows,
+    save_results,
+    start_pose,
+    unavailable_notes,
+)
 
 # Table 2 of the paper (real Spot, N = 10): success rate (%) and average interventions per trial.
 PAPER = {'pedestrian': {'dlm': (90, 0.2), 'human': (90, 0.2)}, 'bins': {'dlm': (90, 0.1), 'human': (90, 0.1)}}

@@ -1,0 +1,172 @@
+import argparse
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from intentionnet_common.config import ConfigError
+from intentionnet_eval.eval_command import register
+from intentionnet_eval.suites import maps
+from intentionnet_eval.suites.config import load_eval_config
+from intentionnet_eval.suites.routes import plan_through, polyline_length, single_layer_route
+
+ROOT = Path(__file__).resolve().parents[3]
+
+# Tinier than --quick's own subset, so the package's tests stay fast; the learned rows point at absent files.
+TINY = {
+    'checkpoints': {'dlm': 'models/absent_decision.pt', 'lpe': 'models/absent_lpe.pt'},
+    'sim': {'image_width': 32, 'image_height': 32},
+    'controllers': {'controllers': ['dlm', 'pid', 'dwa']},
+    'scenarios': {'controllers': ['pid', 'dwa']},
+    'robustness': {'controllers': ['dwa', 'dlm']},
+    'long_range': {'controllers': ['dwa']},
+    'quick': {'max_route_m': 8.0, 'tasks': ['b'], 'corridor_length_m': 9.0, 'pedestrian_attempts': 1, 'bins': 1,
+              'variants': ['scaled_1.5']},
+}
+
+
+@pytest.fixture(autouse=True)
+def _single_thread_and_headless(monkeypatch):
+    monkeypatch.setenv('MUJOCO_GL', os.environ.get('MUJOCO_GL', 'egl'))
+    monkeypatch.setenv('INTENTIONNET_ROOT', str(ROOT))
+    import torch
+
+    torch.set_num_threads(1)
+
+
+def run_suite(tmp_path: Path, suite: str, *extra: str, overrides: dict | None = None) -> int:
+    config = tmp_path / 'eval.yaml'
+    base = yaml.safe_load((ROOT / 'config' / 'eval.yaml').read_text())
+    for key, value in {**TINY, **(overrides or {})}.items():
+        base[key] = {**base[key], **value} if isinstance(value, dict) else value
+    config.write_text(yaml.safe_dump(base))
+    parser = argparse.ArgumentParser()
+    register(parser.add_subparsers())
+    args = parser.parse_args(['eval', suite, '--quick', '--json', '--config', str(config),
+                              '--out', str(tmp_path / 'out'), *extra])
+    return args.func(args)
+
+
+def load(tmp_path: Path, suite: str) -> dict:
+    return json.loads((tmp_path / 'out' / suite / 'results.json').read_text())
+
+
+def test_controllers_quick_saves_table_plots_config_and_says_when_a_checkpoint_is_missing(tmp_path, capsys):
+    assert run_suite(tmp_path, 'controllers', '--seed', '3') == 0
+    printed = json.loads(capsys.readouterr().out)
+    results = load(tmp_path, 'controllers')
+    assert results['seed'] == 3 and results['quick'] and results['config']['quick']['max_route_m'] == 8.0
+    assert results['checkpoints']['dlm']['sha256'] is None
+    rows = {r['controller']: r for r in results['rows']}
+    assert printed['rows'] == json.loads(json.dumps(results['rows']))
+    assert not rows['dlm']['available'] and 'absent_decision.pt not found' in rows['dlm']['reason']
+    for name in ('pid', 'dwa'):
+        assert rows[name]['available'] and rows[name]['trials'] == 1
+        assert rows[name]['success_rate'] == 1.0 and rows[name]['mean_execution_time_s'] > 5.0
+    table = (tmp_path / 'out' / 'controllers' / 'table.md').read_text()
+    assert '| (b) |' in table and 'n/a [0]' in table and 'not found' in table
+    assert (tmp_path / 'out' / 'controllers' / 'trajectories.png').stat().st_size > 10_000
+    assert (tmp_path / 'out' / 'controllers' / 'interventions.png').exists()
+
+
+def test_scenarios_quick_pid_hits_the_pedestrian_and_the_bin_but_gets_put_back_on_the_path(tmp_path):
+    assert run_suite(tmp_path, 'scenarios', '--trials', '1') == 0
+    rows = {(r['scenario'], r['controller']): r for r in load(tmp_path, 'scenarios')['rows']}
+    pid_pedestrian, pid_bins = rows[('pedestrian', 'pid')], rows[('bins', 'pid')]
+    assert pid_pedestrian['events'] == 1 and pid_pedestrian['events_avoided'] == 0
+    assert pid_bins['events'] == 1 and pid_bins['events_avoided'] == 0
+    assert pid_bins['mean_interventions'] >= 1 and pid_bins['trials_detail'][0]['reached']
+    assert rows[('pedestrian', 'dwa')]['available']
+
+
+def test_robustness_quick_plans_on_the_wrong_map_and_judges_in_the_true_world(tmp_path):
+    assert run_suite(tmp_path, 'robustness') == 0
+    rows = {(r['variant'], r['controller']): r for r in load(tmp_path, 'robustness')['rows']}
+    assert rows[('scaled_1.5', 'dwa')]['available'] and not rows[('scaled_1.5', 'dlm')]['available']
+    detail = rows[('scaled_1.5', 'dwa')]['trials_detail'][0]
+    assert detail['path_length_m'] > 4.0
+
+
+def test_long_range_quick_runs_on_the_demo_site_with_drifting_odometry(tmp_path):
+    assert run_suite(tmp_path, 'long-range') == 0
+    row = load(tmp_path, 'long-range')['rows'][0]
+    assert row['route'] == 'route_1' and row['layers'] == ['lab_l2']
+    assert row['available'] and row['mean_final_drift_m'] is not None and row['mean_final_drift_m'] >= 0.0
+
+
+def test_bad_configuration_is_reported_with_the_key(tmp_path, capsys):
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text(yaml.safe_dump({'controllers': {'controllers': ['dlm', 'teb']}}))
+    with pytest.raises(ConfigError, match=r'controllers\.controllers.*teb'):
+        load_eval_config(bad, ROOT)
+    bad.write_text(yaml.safe_dump({'robustness': {'variants': ['upside_down']}}))
+    with pytest.raises(ConfigError, match='upside_down'):
+        load_eval_config(bad, ROOT)
+    parser = argparse.ArgumentParser()
+    register(parser.add_subparsers())
+    args = parser.parse_args(['eval', 'controllers', '--config', str(bad), '--out', str(tmp_path)])
+    assert args.func(args) == 2
+    assert 'upside_down' in capsys.readouterr().err
+
+
+def test_table1_tasks_plan_and_grow_in_difficulty():
+    from intentionnet_planner.search.config import PlannerConfig
+
+    turns = {}
+    for name, make in maps.TABLE1_TASKS.items():
+        task = make()
+        path = plan_through(task.grid, task.waypoints)
+        assert polyline_length(path) > 50.0
+        route = single_layer_route(task.grid.map_id, path, PlannerConfig())
+        turns[name] = sum(i.word in ('left', 'right') for i in route.intentions)
+    assert turns['a'] <= 2 < turns['b'] and turns['c'] >= 8 and turns['e'] >= 8
+
+
+def test_office_variants_are_wrong_in_the_ways_table3_says():
+    truth = maps.office()
+    variants = maps.office_variants(truth)
+    for name, aspect in (('scaled_1.5', 1.5), ('scaled_1.33', 4 / 3)):
+        rows, cols = variants[name].grid.free.shape
+        assert cols / rows == pytest.approx(aspect, rel=0.01)
+    assert variants['no_obstacles'].grid.free.sum() > truth.grid.free.sum()   # the furniture is gone
+    sketch = variants['hand_drawn']
+    assert sketch.grid.free.shape != truth.grid.free.shape
+    points = [(3, 8), (20, 16), (37, 17), (10, 4)]
+    ratios = [np.hypot(*np.subtract(sketch.to_map(*a), sketch.to_map(*b))) / np.hypot(*np.subtract(a, b))
+              for i, a in enumerate(points) for b in points[i + 1:]]
+    assert max(ratios) / min(ratios) > 1.1   # relative distances are inconsistent, not just rescaled
+    start = sketch.to_map(*truth.waypoints[0])
+    assert sketch.grid.is_free(*start)   # ... but the start still lands in the sketch's corridor
+
+
+def tiny_checkpoint(path: Path, architecture: str) -> Path:
+    """An untrained, very small controller: enough to drive the learned-row code path end to end."""
+    import torch
+
+    from intentionnet_controller.checkpoint import checkpoint_dict, save_checkpoint
+    from intentionnet_controller.config import model_config_only
+    from intentionnet_controller.models import build_model
+
+    torch.manual_seed(0)
+    config = model_config_only({'architecture': architecture, 'image_size': 32, 'stem_widths': [8],
+                                'block_widths': [8], 'head_hidden': 16, 'lpe_widths': [8, 8]})
+    save_checkpoint(path, checkpoint_dict(build_model(config).eval(), config))
+    return path
+
+
+def test_learned_rows_run_through_load_policy_and_record_the_checkpoint_hash(tmp_path):
+    from intentionnet_eval.suites.drivers import file_sha256
+
+    dlm = tiny_checkpoint(tmp_path / 'dlm.pt', 'decision')
+    lpe = tiny_checkpoint(tmp_path / 'lpe.pt', 'intentionnet_lpe')
+    models = {'checkpoints': {'dlm': str(dlm), 'lpe': str(lpe)}, 'controllers': {'controllers': ['dlm', 'lpe']}}
+    assert run_suite(tmp_path, 'controllers', overrides=models) == 0
+    results = load(tmp_path, 'controllers')
+    assert results['checkpoints']['dlm']['sha256'] == file_sha256(dlm)
+    rows = {r['controller']: r for r in results['rows']}
+    for name in ('dlm', 'lpe'):
+        assert rows[name]['available'] and rows[name]['trials'] == 1
+        assert rows[name]['trials_detail'][0]['reached'] or rows[name]['trials_detail'][0]['interventions'] > 0

@@ -31,7 +31,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         sub.add_argument('--quick', action='store_true', help='a small subset that runs in CI in under a minute')
         sub.add_argument('--json', action='store_true', help='print the result rows as JSON instead of the table')
         sub.add_argument('--config', type=Path, help='evaluation YAML (default: config/eval.yaml)')
-        sub.add_argument('--out', type=Path, default=Path('eval_results'), help='results folder (default: %(default)s)')
+        sub.add_argument('--out', type=Path, default=Path('runs/eval'), help='results folder (default: %(default)s)')
         sub.add_argument('--no-progress', action='store_true', help='no progress bars')
         sub.set_defaults(func=run)
 

@@ -5,7 +5,8 @@ empty 20 x 12 m room), plus the time to build each world (a world per episode fo
 
 Usage: python benchmarks/bench_sim.py [--steps 300] [--size 112] [--json]
 (run with the workspace sourced, e.g. via `./intentionnet` or `source install/setup.bash`). Goal: >= 100 steps/s
-per core with three 112x112 cameras (MUJOCO_GL=egl, Mesa's software renderer on these machines).
+per core with three 112x112 cameras (MUJOCO_GL=egl, Mesa's software renderer on one thread: LP_NUM_THREADS=1
+unless set).
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ import time
 from pathlib import Path
 
 os.environ.setdefault('MUJOCO_GL', 'egl')
+os.environ.setdefault('LP_NUM_THREADS', '1')  # Mesa's software rasteriser on one thread: a per-core figure
 
 import numpy as np
 from tqdm import tqdm
@@ -83,11 +85,11 @@ def main() -> int:
         result['meets_100_steps_per_s'] = result['steps_per_s'] >= 100.0
     load = os.getloadavg()[0]
     if args.json:
-        print(json.dumps({'cameras': 3, 'image_size': args.size, 'load_average_1min': load, 'results': results},
-                         indent=2))
+        print(json.dumps({'cameras': 3, 'image_size': args.size, 'render_threads': os.environ['LP_NUM_THREADS'],
+                          'load_average_1min': load, 'results': results}, indent=2))
         return 0
-    print(f'three {args.size}x{args.size} cameras, {args.steps} steps per world, 1-min load average {load:.1f} '
-          f'on {os.cpu_count()} cores')
+    print(f'three {args.size}x{args.size} cameras, {args.steps} steps per world, LP_NUM_THREADS='
+          f'{os.environ["LP_NUM_THREADS"]}, 1-min load average {load:.1f} on {os.cpu_count()} cores')
     print(f'{"world":24} {"build s":>8} {"vertices":>9} {"steps/s":>8} {"RTF@10Hz":>9} {"no-cam ms":>10} {"ratio":>6}')
     for r in results:
         print(f'{r["world"]:24} {r["build_s"]:8.2f} {r["vertices"]:9d} {r["steps_per_s"]:8.1f} '

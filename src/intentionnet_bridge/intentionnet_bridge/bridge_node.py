@@ -294,7 +294,7 @@ class SpotDriver:
             pose, velocity = self.session.odometry()
         except RuntimeError as exc:
             self.node.problem = str(exc)
-            self.node.get_logger().error(str(exc))
+            self.node.get_logger().error(str(exc), throttle_duration_sec=1.0)
             return
         self.node.odom_pub.publish(odometry_message(pose, velocity, stamp, 'odom', 'base_link'))
 

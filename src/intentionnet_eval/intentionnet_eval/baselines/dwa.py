@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from intentionnet_common.geometry import Pose2D
-from intentionnet_eval.baselines.path import PathFollower, VelocityLimits, to_body
+from intentionnet_eval.baselines.path import PathController, VelocityLimits, to_body
 
 
 @dataclass(frozen=True)
@@ -36,32 +36,15 @@ class DWAParams:
     velocity_weight: float = 0.5
 
 
-class DWAController:
+class DWAController(PathController):
     """A controller callable: `step(pose, dt, scan)` picks the best admissible (v, w) in the dynamic window."""
 
     name = 'dwa'
 
     def __init__(self, params: DWAParams | None = None, limits: VelocityLimits | None = None):
         self.params = params or DWAParams()
-        self.limits = limits or VelocityLimits()
-        self.follower: PathFollower | None = None
-        self.reset()
-
-    def reset(self) -> None:
-        """Forget the last command (the window is centred on it)."""
-        self.command = (0.0, 0.0)
         self.last_admissible = 0
-        if self.follower is not None:
-            self.follower.progress_m = 0.0
-
-    def set_path(self, polyline: np.ndarray) -> None:
-        """Follow a new path from its start."""
-        self.follower = PathFollower(polyline)
-        self.reset()
-
-    def arrived(self, pose: Pose2D) -> bool:
-        """At the end of the current path."""
-        return self.follower is not None and self.follower.arrived(pose.x, pose.y, self.params.goal_tolerance_m)
+        super().__init__(limits, self.params.goal_tolerance_m)
 
     def step(self, pose: Pose2D, dt: float, scan: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[float, float]:
         """One control period: `scan` is (angles, ranges) in the body frame; no scan means no known obstacles."""

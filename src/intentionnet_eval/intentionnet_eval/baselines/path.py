@@ -91,6 +91,31 @@ class PathFollower:
         return bool(near_end and np.hypot(*(self.path[-1] - [x, y])) <= tolerance_m)
 
 
+class PathController:
+    """What both baselines share: the path being followed, the last command, arrival and reset."""
+
+    def __init__(self, limits: VelocityLimits | None, goal_tolerance_m: float):
+        self.limits = limits or VelocityLimits()
+        self.goal_tolerance_m = goal_tolerance_m
+        self.follower: PathFollower | None = None
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the last command and start the path again (a new run or a teleport)."""
+        self.command = (0.0, 0.0)
+        if self.follower is not None:
+            self.follower.progress_m = 0.0
+
+    def set_path(self, polyline: np.ndarray) -> None:
+        """Follow a new path from its start."""
+        self.follower = PathFollower(polyline)
+        self.reset()
+
+    def arrived(self, pose: Pose2D) -> bool:
+        """At the end of the current path."""
+        return self.follower is not None and self.follower.arrived(pose.x, pose.y, self.goal_tolerance_m)
+
+
 def to_body(pose: Pose2D, points: np.ndarray) -> np.ndarray:
     """World points (N x 2) in the robot's body frame (x forward, y left)."""
     c, s = math.cos(pose.yaw), math.sin(pose.yaw)

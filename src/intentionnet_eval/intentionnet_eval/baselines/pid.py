@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from intentionnet_common.geometry import Pose2D, wrap_angle
-from intentionnet_eval.baselines.path import PathFollower, VelocityLimits
+from intentionnet_eval.baselines.path import PathController, VelocityLimits
 
 
 @dataclass(frozen=True)
@@ -25,33 +25,20 @@ class PIDGains:
     slow_down_m: float = 1.5
 
 
-class PIDTracker:
+class PIDTracker(PathController):
     """A controller callable: `step(pose, dt)` gives the next (linear, angular) command toward the path."""
 
     name = 'pid'
 
     def __init__(self, gains: PIDGains | None = None, limits: VelocityLimits | None = None):
         self.gains = gains or PIDGains()
-        self.limits = limits or VelocityLimits()
-        self.follower: PathFollower | None = None
-        self.reset()
+        super().__init__(limits, self.gains.goal_tolerance_m)
 
     def reset(self) -> None:
-        """Forget the integral, the last error and the last command (a new run or a teleport)."""
+        """Forget the integral and the last error too."""
+        super().reset()
         self._integral = 0.0
         self._last_error: float | None = None
-        self.command = (0.0, 0.0)
-        if self.follower is not None:
-            self.follower.progress_m = 0.0
-
-    def set_path(self, polyline: np.ndarray) -> None:
-        """Follow a new path from its start."""
-        self.follower = PathFollower(polyline)
-        self.reset()
-
-    def arrived(self, pose: Pose2D) -> bool:
-        """At the end of the current path."""
-        return self.follower is not None and self.follower.arrived(pose.x, pose.y, self.gains.goal_tolerance_m)
 
     def step(self, pose: Pose2D, dt: float, scan: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[float, float]:
         """One control period; the scan is accepted for a common signature and ignored (no avoidance)."""

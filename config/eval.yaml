@@ -41,7 +41,7 @@ long_range:                     # section 7
   trials: 1
   odometry: {scale_error: 0.015, yaw_bias_rad_per_m: 3.0e-4}
 quick:                          # --quick: a small subset that runs in CI in well under a minute
-  max_route_m: 20.0
+  max_route_m: 35.0
   trials: 1
   tasks: [b]
   corridor_length_m: 16.0

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import rclpy
+import yaml
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path as PathMsg
@@ -119,7 +120,8 @@ def test_planner_answers_a_goal_with_intentions_and_announces_exit_crossings():
             wait_for(lambda: len(probe.paths) > 1, 20.0, 'a new plan/path for the GPS goal', poll=probe.spin)
             frames = list(dict.fromkeys(pose.header.frame_id for pose in probe.paths[-1].poses))
             assert frames == ['lab_l1', 'utm']
-            for _ in range(8):  # wandered into a room, far from the route: replan from there
+            off_route_updates = yaml.safe_load(CONFIG.read_text())['/**']['ros__parameters']['off_route_updates']
+            for _ in range(off_route_updates + 3):  # wandered into a room, far from the route: replan from there
                 probe.walk('lab_l1', (12.0, 10.0), (12.0, 10.0))
             wait_for(lambda: len(probe.paths) > 2, 20.0, 'a replanned plan/path', poll=probe.spin)
             first = probe.paths[-1].poses[0].pose.position

@@ -18,6 +18,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from intentionnet_common.geometry import Pose2D
+from intentionnet_eval.baselines.path import PathFollower
 from intentionnet_eval.intervention import InterventionMonitor, InterventionPolicy
 from intentionnet_eval.metrics import RunMetrics, summarise_run
 from intentionnet_eval.suites.drivers import Observation
@@ -184,9 +185,12 @@ def run_trial(sim, planner: PlannerSide, reference: Sequence[ReferenceLeg], star
 
     policy = InterventionPolicy(settings.stuck_time_s, settings.stuck_radius_m, settings.resume_ahead_m)
     monitors = [InterventionMonitor(leg.polyline, policy) for leg in reference]
+    # Monotone progress on each reference leg: a tour that passes its goal early goes on, and interventions
+    # put the robot back ahead of where it got to, never at an earlier pass of the same place.
+    progress = [PathFollower(leg.polyline) for leg in reference]
     length = sum(float(np.linalg.norm(np.diff(leg.polyline, axis=0), axis=1).sum()) for leg in reference)
     limit_s = length / settings.min_speed_mps + settings.time_slack_s
-    goal_layer, goal = reference[-1].layer, reference[-1].polyline[-1]
+    goal_layer = reference[-1].layer
     sim.reset(reference[0].layer, start)
     localisation.reset(sim)
     for agent in agents:
@@ -199,7 +203,10 @@ def run_trial(sim, planner: PlannerSide, reference: Sequence[ReferenceLeg], star
     wall_start = time.monotonic()
     while sim.time < limit_s:
         true_layer, true_pose, _ = sim.ground_truth()
-        if true_layer == goal_layer and math.dist((true_pose.x, true_pose.y), goal) < settings.goal_radius_m:
+        if true_layer == reference[leg_index].layer:
+            progress[leg_index].update(true_pose.x, true_pose.y)
+        if true_layer == goal_layer and leg_index == len(reference) - 1 and \
+                progress[-1].arrived(true_pose.x, true_pose.y, settings.goal_radius_m):
             reached = True
             break
         layer, pose = localisation.estimate(sim)
@@ -223,7 +230,8 @@ def run_trial(sim, planner: PlannerSide, reference: Sequence[ReferenceLeg], star
         if reset is not None:
             for agent in agents:
                 agent.on_intervention(sim)
-            _intervene(sim, monitors[leg_index], reference[leg_index], reset, localisation, driver, log)
+            _intervene(sim, progress[leg_index], reference[leg_index], settings.resume_ahead_m, localisation,
+                       driver, log)
     interventions = sum(m.count for m in monitors)
     metrics = summarise_run(reached and interventions == 0, interventions, np.asarray(log.times),
                             log.world_xy_array(), np.asarray(log.linear), np.asarray(log.angular))
@@ -255,15 +263,19 @@ def _observe(sim, planner: PlannerSide, needs: frozenset[str], settings: TrialSe
     return Observation(sim.time, dt, layer, pose, word, leg_path, images, lpe, scan)
 
 
-def _intervene(sim, monitor: InterventionMonitor, leg: ReferenceLeg, reset: Pose2D, localisation: Localisation,
+def _intervene(sim, progress: PathFollower, leg: ReferenceLeg, ahead_m: float, localisation: Localisation,
                driver, log: _Samples) -> None:
-    """Put the robot back on the reference path where it fits (past an obstacle in the way), facing along it."""
-    pose = free_pose_along(sim, leg, monitor.nearest_arclength(np.array([reset.x, reset.y])), reset)
+    """Put the robot back on the reference path a little ahead of its progress, where it fits, facing along it."""
+    s = min(progress.progress_m + ahead_m, progress.length_m)
+    x, y = progress.point_at(s)
+    pose = free_pose_along(sim, leg, s, Pose2D(float(x), float(y), progress.heading_at(s)))
     odometry_before = sim.odometry()[0]
     sim.teleport(leg.layer, pose)
     localisation.after_teleport(sim, odometry_before)
     log.interventions.append((pose.x, pose.y))
     driver.intervened(localisation.estimate(sim)[1])
+    progress.progress_m = s
+    progress.update(pose.x, pose.y)
 
 
 def free_pose_along(sim, leg: ReferenceLeg, s: float, first: Pose2D, step_m: float = 0.25,

@@ -21,7 +21,7 @@ def draw_report(site, log: RunLog, out_png: Path, title: str) -> None:
     layers = log.layers() or ['utm']
     columns = min(3, len(layers))
     rows = math.ceil(len(layers) / columns)
-    fig, axes = plt.subplots(rows, columns, figsize=(6 * columns, 5.5 * rows), squeeze=False)
+    fig, axes = plt.subplots(rows, columns, figsize=(6.5 * columns, 5.5 * rows + 1.2), squeeze=False)
     for ax, layer in zip(axes.flat, layers, strict=False):
         _draw_background(ax, site, layer)
         _draw_layer(ax, log, layer)
@@ -31,11 +31,14 @@ def draw_report(site, log: RunLog, out_png: Path, title: str) -> None:
         ax.set_ylabel('y [m]')
     for ax in list(axes.flat)[len(layers):]:
         ax.axis('off')
-    handles, labels = axes.flat[0].get_legend_handles_labels()
-    unique = dict(zip(labels, handles, strict=False))
-    fig.legend(unique.values(), unique.keys(), loc='lower center', ncol=6)
+    by_label: dict[str, object] = {}
+    for ax in axes.flat:
+        handles, labels = ax.get_legend_handles_labels()
+        for handle, label in zip(handles, labels, strict=True):
+            by_label.setdefault(label, handle)
+    fig.legend(list(by_label.values()), list(by_label.keys()), loc='lower center', ncol=4, fontsize=9)
     fig.suptitle(title)
-    fig.tight_layout(rect=(0, 0.05, 1, 0.96))
+    fig.tight_layout(rect=(0, 1.0 / (5.5 * rows + 1.2), 1, 0.96))
     fig.savefig(out_png, dpi=110)
     plt.close(fig)
 

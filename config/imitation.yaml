@@ -11,7 +11,7 @@ episode:
 routes:
   train: {min_length_m: 30.0, max_length_m: 90.0, min_turns: 1}
   eval: {min_length_m: 100.0, max_length_m: 300.0, min_turns: 3}
-  eval_floorplan: {min_length_m: 40.0, max_length_m: 150.0, min_turns: 2}
+  eval_floorplan: {min_length_m: 30.0, max_length_m: 150.0, min_turns: 2}
 generate:
   workers: 2
   seed: 0
@@ -38,17 +38,18 @@ controller:                  # the controller training config (see config/models
     dropout: 0.3
     max_linear_mps: 1.0
     max_angular_radps: 1.0
-  training:
-    sequence_length: 35
+  training:                  # 64x64 DECISION is dispatch-bound on this CPU: a batch of 32 trains ~7x faster per
+    sequence_length: 35      # frame than 8, and k2 = k1 (plain truncated BPTT) halves the recomputation
     k1: 5
-    k2: 10
-    batch_size: 8
-    base_lr: 2.5e-5
+    k2: 5
+    batch_size: 32
+    base_lr: 1.25e-5         # LR = 1.25e-5 x 32 x 5 = 2e-3, as config/models/decision_small.yaml
     weight_decay: 5.0e-4
-    epochs: 30
-    lr_milestones: [20, 26]
-    val_fraction: 0.1
-    threads: 2
+    epochs: 3
+    lr_milestones: [2]
+    val_fraction: 0.05
+    balance: {enabled: true, min_share: 0.2, ratio: 20.0}   # stop windows are rare: cap the others at 20x
+    threads: 1               # one thread is faster than two on the shared, loaded CPU
   dataset:
     image_size: 64
     frame_stride: 1          # recorded at the 10 Hz control rate; the policy runs at that rate too

@@ -34,7 +34,7 @@ DEFAULTS: dict[str, Any] = {
         'floorplan_min_clearance_m': 0.4,           # ... real floor plans have narrower doors
         'train': {'min_length_m': 30.0, 'max_length_m': 90.0, 'min_turns': 1},
         'eval': {'min_length_m': 100.0, 'max_length_m': 300.0, 'min_turns': 3},
-        'eval_floorplan': {'min_length_m': 40.0, 'max_length_m': 150.0, 'min_turns': 2},
+        'eval_floorplan': {'min_length_m': 30.0, 'max_length_m': 150.0, 'min_turns': 2},
     },
     'generate': {'workers': 2, 'seed': 0},
     'evaluate': {'worlds': 'heldout', 'episodes_per_world': 1, 'localisation': 'odometry', 'seed': 7},

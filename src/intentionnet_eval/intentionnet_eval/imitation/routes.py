@@ -94,7 +94,7 @@ class RouteSampler:
         self._planner = GridPlanner(self.drivable)
 
     def sample(self, rng: np.random.Generator, min_length_m: float, max_length_m: float,
-               min_turns: int = 0, tries: int = 40) -> RoutePlan:
+               min_turns: int = 0, tries: int = 200) -> RoutePlan:
         """A route between the length bounds with at least min_turns turns; RouteError after `tries` draws."""
         for _ in range(tries):
             polyline = self._chain_legs(rng, min_length_m, max_length_m)

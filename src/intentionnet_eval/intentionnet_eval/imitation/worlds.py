@@ -90,13 +90,13 @@ _STYLES = {
 
 
 def parse_world_spec(spec: str) -> list[WorldSource]:
-    """`KIND:N[@SEED]`, `train:N[@SEED]` (kinds in turn), `heldout`, or a map YAML path, comma-separated."""
+    """`KIND:N[@SEED]`, `train:N[@SEED]` (kinds in turn), `heldout[:N]`, or a map YAML path, comma-separated."""
     sources: list[WorldSource] = []
     for item in (part.strip() for part in spec.split(',')):
         if not item:
             continue
-        if item == 'heldout':
-            sources.extend(heldout_worlds())
+        if item.startswith('heldout'):
+            sources.extend(_heldout_item(item))
         elif item.endswith(('.yaml', '.yml')):
             path = Path(item)
             if not path.is_file():
@@ -107,6 +107,15 @@ def parse_world_spec(spec: str) -> list[WorldSource]:
     if not sources:
         raise WorldError(f'world spec "{spec}" names no worlds (try "train:20" or "heldout")')
     return sources
+
+
+def _heldout_item(item: str) -> list[WorldSource]:
+    """`heldout` (all of the evaluation set) or `heldout:N` (its first N worlds)."""
+    worlds = heldout_worlds()
+    _, _, count = item.partition(':')
+    if item != 'heldout' and not (item.startswith('heldout:') and count.isdigit() and int(count) >= 1):
+        raise WorldError(f'world spec item "{item}": expected heldout or heldout:N')
+    return worlds[:int(count)] if count else worlds
 
 
 def _procedural_item(item: str) -> list[WorldSource]:

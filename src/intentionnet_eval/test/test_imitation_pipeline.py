@@ -1,0 +1,106 @@
+"""`generate` writes bags that `dataset build` reads; a short DAgger round runs end to end on a tiny world."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+from rosbags.highlevel import AnyReader
+
+from intentionnet_controller.dataset import build_dataset
+from intentionnet_eval.imitation.config import load_imitation_config
+from intentionnet_eval.imitation.dagger_command import run_dagger
+from intentionnet_eval.imitation.generate_command import generate
+from intentionnet_eval.imitation.worlds import parse_world_spec
+
+SHORT_ROUTES = {'train': {'min_length_m': 12.0, 'max_length_m': 25.0, 'min_turns': 1},
+                'eval': {'min_length_m': 12.0, 'max_length_m': 25.0, 'min_turns': 1}}
+TINY_CONTROLLER = {
+    'model': {'architecture': 'decision', 'image_size': 32, 'stem_widths': [8, 8], 'block_widths': [8, 8],
+              'head_pool': 1, 'head_hidden': 16},
+    'training': {'sequence_length': 10, 'k1': 5, 'k2': 5, 'batch_size': 4, 'epochs': 1, 'lr_milestones': [5],
+                 'threads': 1, 'val_fraction': 0.2},
+    'dataset': {'image_size': 32, 'frame_stride': 1},
+}
+
+
+@pytest.fixture(scope='module')
+def config(tmp_path_factory) -> tuple[Path, dict]:
+    """A config with short routes, small images and a tiny controller, written as YAML."""
+    path = tmp_path_factory.mktemp('config') / 'imitation.yaml'
+    path.write_text(yaml.safe_dump({'sim': {'image_width': 32, 'image_height': 32}, 'routes': SHORT_ROUTES,
+                                    'episode': {'record_lpe': True, 'lpe_size_px': 32, 'min_speed_mps': 0.5,
+                                                'time_slack_s': 10.0},
+                                    'controller': TINY_CONTROLLER}))
+    return path, load_imitation_config(path)
+
+
+@pytest.fixture(scope='module')
+def demonstrations(config, tmp_path_factory) -> tuple[Path, dict]:
+    """Two expert episodes recorded by two worker processes."""
+    out = tmp_path_factory.mktemp('demos')
+    summary = generate(parse_world_spec('corridors:1,offices:1@1'), 2, out, config[1], seed=3, workers=2,
+                       dart_scale=1.0, progress=False)
+    return out, summary
+
+
+def test_generate_records_the_teleoperation_schema(demonstrations):
+    out, summary = demonstrations
+    bags = sorted(p for p in out.iterdir() if (p / 'metadata.yaml').is_file())
+    assert len(bags) == 2 and summary['episodes'] == 2 and summary['success_rate'] == 1.0
+    assert not (out / '.partial').exists()
+    with AnyReader([bags[0]]) as reader:
+        topics = {c.topic: c.msgtype for c in reader.connections}
+        counts = {c.topic: c.msgcount for c in reader.connections}
+        image_conn = next(c for c in reader.connections if c.topic == '/camera/center/image_raw')
+        _, stamp, raw = next(reader.messages(connections=[image_conn]))
+        image = reader.deserialize(raw, image_conn.msgtype)
+    image_type = 'sensor_msgs/msg/Image'
+    assert topics == {'/camera/left/image_raw': image_type, '/camera/center/image_raw': image_type,
+                      '/camera/right/image_raw': image_type, '/cmd_vel': 'geometry_msgs/msg/Twist',
+                      '/intention/dlm': 'std_msgs/msg/String', '/intention/lpe': image_type,
+                      '/odom': 'nav_msgs/msg/Odometry'}
+    assert len(set(counts.values())) == 1   # one of each per control step
+    assert image.encoding == 'rgb8' and (image.height, image.width) == (32, 32)
+    assert image.header.stamp.sec * 10**9 + image.header.stamp.nanosec == stamp
+    manifest = json.loads((out / 'generate.json').read_text())
+    assert manifest['episodes'][0]['steps'] == counts['/cmd_vel']
+    assert manifest['summary']['frames'] == sum(e['steps'] for e in manifest['episodes'])
+
+
+def test_dataset_build_reads_generated_bags(demonstrations, config, tmp_path):
+    out, summary = demonstrations
+    bags = sorted(str(p) for p in out.iterdir() if (p / 'metadata.yaml').is_file())
+    built = build_dataset(bags, tmp_path / 'data', config[1]['controller'], progress=False)
+    assert built['frames'] == summary['frames']
+    assert set(built['intentions']) >= {'forward', 'stop'}
+
+
+def test_generate_command_line_rejects_a_bad_world_spec(tmp_path):
+    result = subprocess.run([sys.executable, '-m', 'intentionnet_bringup.cli', 'generate', '--worlds', 'castles:2',
+                             '--episodes', '1', '--out', str(tmp_path / 'x')], capture_output=True, text=True)
+    assert result.returncode == 2 and 'unknown kind "castles"' in result.stderr
+    assert not (tmp_path / 'x').exists()
+
+
+def test_a_dagger_round_runs_end_to_end(demonstrations, config, tmp_path):
+    out, _ = demonstrations
+    plan = {'rounds': 1, 'episodes': 1, 'worlds': parse_world_spec('corridors:1@7'),
+            'eval_worlds': parse_world_spec('heldout:1'), 'eval_episodes': 1, 'epochs': 1,
+            'epochs_per_round': 1, 'max_minutes': None, 'seed': 0, 'workers': 1}
+    bags = sorted(p for p in out.iterdir() if (p / 'metadata.yaml').is_file())
+    log = run_dagger(config[1], plan, bags, tmp_path / 'run', None, progress=False)
+    assert [entry['round'] for entry in log['rounds']] == [0, 1]
+    first, second = log['rounds']
+    assert second['expert_share'] == config[1]['dagger']['expert_share'][0]
+    assert second['collected']['episodes'] == 1 and second['bags'] == len(bags) + 1
+    assert second['training']['epochs_done'] == first['training']['epochs_done'] + 1
+    for entry in log['rounds']:
+        row = entry['closed_loop'][f'round_{entry["round"]}']
+        assert row['episodes'] == 1 and 0.0 <= row['success_rate'] <= 1.0
+    assert (tmp_path / 'run' / 'best_closed_loop.pt').is_file()
+    assert json.loads((tmp_path / 'run' / 'dagger.json').read_text())['best_round'] == log['best_round']

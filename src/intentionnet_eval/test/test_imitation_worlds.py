@@ -1,0 +1,65 @@
+"""Procedural worlds, the held-out set and route sampling."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from intentionnet_eval.imitation.routes import RouteSampler, count_turns, polyline_length
+from intentionnet_eval.imitation.worlds import (
+    HELDOUT_SEED_BASE,
+    KINDS,
+    WorldError,
+    draw_world,
+    heldout_worlds,
+    load_world,
+    parse_world_spec,
+)
+
+
+def test_world_specs_cover_kinds_and_keep_heldout_apart():
+    sources = parse_world_spec('train:10@3, halls:2')
+    assert [s.kind for s in sources[:5]] == [KINDS[(3 + i) % len(KINDS)] for i in range(5)]
+    assert [s.seed for s in sources] == [*range(3, 13), 0, 1]
+    assert not any(s.heldout for s in sources)
+    heldout = parse_world_spec('heldout')
+    assert all(s.heldout for s in heldout)
+    assert {s.name for s in heldout} >= {'floorplan-willow-full-0.05', 'floorplan-office_a', 'floorplan-lab_ipa'}
+    assert parse_world_spec('heldout:2') == heldout[:2]
+    with pytest.raises(WorldError, match='seeds in'):
+        parse_world_spec(f'corridors:5@{HELDOUT_SEED_BASE - 2}')
+    with pytest.raises(WorldError, match='unknown kind'):
+        parse_world_spec('castles:3')
+    with pytest.raises(WorldError, match='not found'):
+        parse_world_spec('/nowhere/map.yaml')
+
+
+def test_worlds_are_reproducible_and_differ_by_seed():
+    a, b, c = draw_world('offices', 4), draw_world('offices', 4), draw_world('offices', 5)
+    assert np.array_equal(a.free, b.free) and a.obstacles == b.obstacles
+    assert a.free.shape != c.free.shape or not np.array_equal(a.free, c.free)
+    assert a.free[0].sum() == 0 and a.free[:, -1].sum() == 0   # closed border
+    assert len(a.junctions) >= 1
+
+
+def test_furniture_is_in_the_planning_grid_only():
+    world = load_world(parse_world_spec('halls:1@2')[0])
+    assert world.scenario['obstacles']
+    blocked_by_furniture = world.grid.free & ~world.planning_grid.free
+    assert blocked_by_furniture.sum() > 0
+
+
+def test_routes_respect_length_turns_and_clearance():
+    world = load_world(heldout_worlds()[0])
+    sampler = RouteSampler(world.planning_grid)
+    route = sampler.sample(np.random.default_rng(3), 100.0, 300.0, 3)
+    assert 100.0 <= route.length_m <= 300.0 and route.turns >= 3
+    assert abs(polyline_length(route.polyline) - route.length_m) < 1e-6
+    assert sampler.clearance_at(route.polyline).min() > 0.45   # relaxed towards corridor centres, off the walls
+
+
+def test_turns_of_simple_polylines():
+    straight = np.stack([np.linspace(0, 20, 81), np.zeros(81)], 1)
+    corner = np.vstack([straight, np.stack([np.full(40, 20.0), np.linspace(0.25, 10, 40)], 1)])
+    assert count_turns(straight) == 0
+    assert count_turns(corner) == 1

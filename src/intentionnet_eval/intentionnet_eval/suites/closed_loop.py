@@ -17,11 +17,13 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from intentionnet_common.geometry import Pose2D
+from intentionnet_common.geometry import Pose2D, wrap_angle
 from intentionnet_eval.baselines.path import PathFollower
 from intentionnet_eval.intervention import InterventionMonitor, InterventionPolicy
 from intentionnet_eval.metrics import RunMetrics, summarise_run
 from intentionnet_eval.suites.drivers import Observation
+
+TRANSFER_M = 1.5   # an intervention this close to the end of a leg that goes on elsewhere passes the Exit
 
 
 @dataclass(frozen=True)
@@ -53,6 +55,7 @@ class Localisation(Protocol):
     def estimate(self, sim) -> tuple[str, Pose2D]: ...
     def after_step(self, sim, info) -> None: ...
     def after_teleport(self, sim, odometry_before: Pose2D) -> None: ...
+    def after_transfer(self, sim, layer: str, pose: Pose2D) -> None: ...
 
 
 class ScenarioAgent(Protocol):
@@ -82,6 +85,9 @@ class TruthLocalisation:
     def after_teleport(self, sim, odometry_before: Pose2D) -> None:
         """The truth follows the robot by itself."""
 
+    def after_transfer(self, sim, layer: str, pose: Pose2D) -> None:
+        """The truth follows the robot by itself."""
+
 
 class OdometryLocalisation:
     """The project's localiser on odometry alone: anchored at the start (and at every Exit) in the planner's frame.
@@ -102,7 +108,8 @@ class OdometryLocalisation:
         self.localiser = Localiser()
         self.localiser.anchor(self.start_layer, self.start_pose, 0.5)
         self._stamp = sim.time
-        self.localiser.update_odometry(self._stamp, sim.odometry()[0])
+        self._odometry = sim.odometry()[0]
+        self.localiser.update_odometry(self._stamp, self._odometry)
 
     def estimate(self, sim) -> tuple[str, Pose2D]:
         """The localiser's layer and pose."""
@@ -110,6 +117,7 @@ class OdometryLocalisation:
 
     def after_step(self, sim, info) -> None:
         """Feed odometry; re-anchor at the Exit the robot has just gone through (stairs, linkway, door)."""
+        heading_before, odometry_before = self.localiser.pose.yaw, self._odometry
         self._feed(sim)
         crossed = None
         if info.portal is not None:
@@ -120,8 +128,14 @@ class OdometryLocalisation:
             from intentionnet_localiser.localiser import ExitCrossing
 
             x, y = self.exits[crossed]
-            self.localiser.cross_exit(ExitCrossing(crossed[0], crossed[1], x, y, None))
+            turned = wrap_angle(self._odometry.yaw - odometry_before.yaw)   # odometry felt the turn on the stairs
+            self.localiser.cross_exit(ExitCrossing(crossed[0], crossed[1], x, y, heading_before + turned))
             self._feed(sim)
+
+    def after_transfer(self, sim, layer: str, pose: Pose2D) -> None:
+        """The operator carried the robot through an Exit: it knows where that Exit is on the next layer."""
+        self.localiser.anchor(layer, pose, self.localiser.position_std_m)
+        self._feed(sim)
 
     def after_teleport(self, sim, odometry_before: Pose2D) -> None:
         """Odometry saw the hand-made move as if walked: apply it at once (not as an odometry reset)."""
@@ -132,7 +146,8 @@ class OdometryLocalisation:
     def _feed(self, sim) -> None:
         """One odometry reading, with a strictly increasing stamp."""
         self._stamp = max(sim.time, self._stamp + 1e-3)
-        self.localiser.update_odometry(self._stamp, sim.odometry()[0])
+        self._odometry = sim.odometry()[0]
+        self.localiser.update_odometry(self._stamp, self._odometry)
 
     @staticmethod
     def _door(sim) -> str | None:
@@ -230,8 +245,14 @@ def run_trial(sim, planner: PlannerSide, reference: Sequence[ReferenceLeg], star
         if reset is not None:
             for agent in agents:
                 agent.on_intervention(sim)
-            _intervene(sim, progress[leg_index], reference[leg_index], settings.resume_ahead_m, localisation,
-                       driver, log)
+            if leg_index + 1 < len(reference) and \
+                    progress[leg_index].length_m - progress[leg_index].progress_m < TRANSFER_M:
+                leg_index += 1   # stuck at an Exit: the operator takes it through to the next layer
+                _intervene(sim, progress[leg_index], reference[leg_index], 0.5, localisation, driver, log,
+                           transfer=True)
+            else:
+                _intervene(sim, progress[leg_index], reference[leg_index], settings.resume_ahead_m, localisation,
+                           driver, log)
     interventions = sum(m.count for m in monitors)
     metrics = summarise_run(reached and interventions == 0, interventions, np.asarray(log.times),
                             log.world_xy_array(), np.asarray(log.linear), np.asarray(log.angular))
@@ -264,14 +285,18 @@ def _observe(sim, planner: PlannerSide, needs: frozenset[str], settings: TrialSe
 
 
 def _intervene(sim, progress: PathFollower, leg: ReferenceLeg, ahead_m: float, localisation: Localisation,
-               driver, log: _Samples) -> None:
-    """Put the robot back on the reference path a little ahead of its progress, where it fits, facing along it."""
+               driver, log: _Samples, transfer: bool = False) -> None:
+    """Put the robot back on the reference path a little ahead of its progress, where it fits, facing along it
+    (`transfer`: onto the next leg's layer, through the Exit it was stuck at)."""
     s = min(progress.progress_m + ahead_m, progress.length_m)
     x, y = progress.point_at(s)
     pose = free_pose_along(sim, leg, s, Pose2D(float(x), float(y), progress.heading_at(s)))
     odometry_before = sim.odometry()[0]
     sim.teleport(leg.layer, pose)
-    localisation.after_teleport(sim, odometry_before)
+    if transfer:
+        localisation.after_transfer(sim, leg.layer, pose)
+    else:
+        localisation.after_teleport(sim, odometry_before)
     log.interventions.append((pose.x, pose.y))
     driver.intervened(localisation.estimate(sim)[1])
     progress.progress_m = s

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import signal
 import time
 from pathlib import Path
@@ -12,13 +13,14 @@ from intentionnet_bringup.profile import Profile
 
 
 def new_run_dir(root: Path, label: str) -> Path:
-    """runs/<date>-<time>-<label>, unique."""
+    """<runs>/<date>-<time>-<label>, unique; <runs> is runs/ of the workspace, or $INTENTIONNET_RUNS/runs."""
+    runs = Path(os.environ.get('INTENTIONNET_RUNS', root)) / 'runs'
     stamp = time.strftime('%Y%m%d-%H%M%S')
-    path = root / 'runs' / f'{stamp}-{label}'
+    path = runs / f'{stamp}-{label}'
     suffix = 1
     while path.exists():
         suffix += 1
-        path = root / 'runs' / f'{stamp}-{label}-{suffix}'
+        path = runs / f'{stamp}-{label}-{suffix}'
     path.mkdir(parents=True)
     return path
 

@@ -107,10 +107,11 @@ def run_stack(root: Path, profile_path: Path, site_path: Path, start_text: str |
     yaw = start_yaw if start_yaw is not None else (_initial_heading(route) if route else 0.0)
     overrides = _node_overrides(overrides, site, site_path, start, yaw, run_dir, profile)
     sim_timeout = route.length_m / config['min_average_speed_mps'] + config['timeout_margin_s'] if route else math.inf
-    print(f'run folder: {run_dir}')
+    info = sys.stderr if as_json else sys.stdout
+    print(f'run folder: {run_dir}', file=info)
     if route:
         print(f'route: {route.length_m:.0f} m through {" -> ".join(_layers(route))}; {len(route.intentions)} '
-              f'intentions; controller {controller}; timeout {sim_timeout:.0f} s simulated')
+              f'intentions; controller {controller}; timeout {sim_timeout:.0f} s simulated', file=info)
     policy = InterventionPolicy(stuck_time_s=config['stuck_time_s'])
     try:
         with StackSession(profile, run_dir, overrides) as session:
@@ -120,7 +121,7 @@ def run_stack(root: Path, profile_path: Path, site_path: Path, start_text: str |
     except (StackError, RuntimeError) as exc:
         print(f'\nintentionnet: the stack failed: {exc}\nlogs: {run_dir / "logs"}', file=sys.stderr)
         return 1
-    print()
+    print(file=sys.stderr)
     metrics = write_results(run_dir, site, monitor, outcome,
                             {'controller': controller, 'route_length_m': route.length_m if route else None,
                              'clean_shutdown': session.clean, 'run_dir': str(run_dir)},

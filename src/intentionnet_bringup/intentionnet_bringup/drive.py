@@ -52,7 +52,7 @@ def drive(session: StackSession, monitor: StackMonitor, goal: Goal, sim_timeout_
           use_truth: bool) -> Outcome:
     """Spin until the robot is at the goal, time runs out, a node fails or the user interrupts."""
     send_goal(session, goal)
-    interactive = sys.stdout.isatty()
+    interactive = sys.stderr.isatty()
     last_print = 0.0
     while True:
         if not session.healthy():
@@ -62,7 +62,8 @@ def drive(session: StackSession, monitor: StackMonitor, goal: Goal, sim_timeout_
         now = time.monotonic()
         if now - last_print > (0.5 if interactive else 10.0):
             last_print = now
-            print(('\r' if interactive else '') + monitor.status_line(), end='' if interactive else '\n', flush=True)
+            print(('\r' if interactive else '') + monitor.status_line(), end='' if interactive else '\n',
+                  file=sys.stderr, flush=True)
         if at_goal(monitor, goal, use_truth):
             return Outcome(True, 'reached the goal')
         if monitor.progress.sim_time_s > sim_timeout_s:

@@ -136,11 +136,12 @@ def _select_controller(profile, choice: dict[str, Any], root: Path) -> None:
     spec.package, spec.executable = choice['package'], choice['executable']
     spec.params = [root / p for p in choice.get('params', [])]
     spec.parameters = {**spec.parameters, **choice.get('parameters', {})}
-    for key, value in list(spec.parameters.items()):
-        if key == 'checkpoint' and value and not Path(value).is_absolute():
-            spec.parameters[key] = str(root / value)
-            if not (root / value).is_file():
-                raise ValueError(f'checkpoint {root / value} does not exist (config/demo.yaml, controllers)')
+    checkpoint = spec.parameters.get('checkpoint')
+    if checkpoint:
+        path = Path(checkpoint) if Path(checkpoint).is_absolute() else root / checkpoint
+        if not path.is_file():
+            raise ValueError(f'checkpoint {path} does not exist (config/demo.yaml: controllers, or --checkpoint)')
+        spec.parameters['checkpoint'] = str(path)
 
 
 def _node_overrides(overrides: dict[str, dict[str, Any]], site, site_path: Path, start, yaw: float,

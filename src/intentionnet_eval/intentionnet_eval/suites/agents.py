@@ -20,7 +20,7 @@ class PedestrianSettings:
     spacing_m: float = 4.0           # robot progress between attempts
     appear_ahead_m: float = 2.6      # the pedestrian appears this far ahead of the robot's centre, at a wall
     speed_mps: float = 1.0
-    block_speed_mps: float = 0.4     # then it keeps shadowing the robot sideways at this speed
+    block_speed_mps: float = 0.0     # then it stands in the way (> 0: it shadows the robot sideways)
     block_time_s: float = 3.0
     side_offset_m: float = 0.95      # lateral offset of the walls it appears from (corridor 2.5 m wide)
 

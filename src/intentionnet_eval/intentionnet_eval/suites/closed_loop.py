@@ -177,10 +177,12 @@ class TrialResult:
     believed_xy: np.ndarray
     interventions_at: list[tuple[float, float]] = field(default_factory=list)
 
+    aborted: str | None = None     # why the trial had to stop early (nowhere to put the robot back)
+
     def summary(self) -> dict[str, Any]:
         """JSON-ready scalars."""
         return {**self.metrics.to_dict(), 'reached': self.reached, 'collisions': self.collisions,
-                'wall_time_s': round(self.wall_time_s, 2), **self.agents}
+                'wall_time_s': round(self.wall_time_s, 2), 'aborted': self.aborted, **self.agents}
 
 
 @dataclass
@@ -245,14 +247,18 @@ def run_trial(sim, planner: PlannerSide, reference: Sequence[ReferenceLeg], star
         if reset is not None:
             for agent in agents:
                 agent.on_intervention(sim)
-            if leg_index + 1 < len(reference) and \
-                    progress[leg_index].length_m - progress[leg_index].progress_m < TRANSFER_M:
-                leg_index += 1   # stuck at an Exit: the operator takes it through to the next layer
-                _intervene(sim, progress[leg_index], reference[leg_index], 0.5, localisation, driver, log,
-                           transfer=True)
-            else:
-                _intervene(sim, progress[leg_index], reference[leg_index], settings.resume_ahead_m, localisation,
-                           driver, log)
+            try:
+                if leg_index + 1 < len(reference) and \
+                        progress[leg_index].length_m - progress[leg_index].progress_m < TRANSFER_M:
+                    leg_index += 1   # stuck at an Exit: the operator takes it through to the next layer
+                    _intervene(sim, progress[leg_index], reference[leg_index], 0.5, localisation, driver, log,
+                               transfer=True)
+                else:
+                    _intervene(sim, progress[leg_index], reference[leg_index], settings.resume_ahead_m,
+                               localisation, driver, log)
+            except NoFreePoseError as exc:
+                log.aborted = str(exc)
+                break
     interventions = sum(m.count for m in monitors)
     metrics = summarise_run(reached and interventions == 0, interventions, np.asarray(log.times),
                             log.world_xy_array(), np.asarray(log.linear), np.asarray(log.angular))
@@ -263,7 +269,7 @@ def run_trial(sim, planner: PlannerSide, reference: Sequence[ReferenceLeg], star
     return TrialResult(metrics, reached, collisions, time.monotonic() - wall_start,
                        {k: v for agent in agents for k, v in agent.summary().items()}, log.layers,
                        np.asarray(log.true_xy).reshape(-1, 2), log.world_xy_array(),
-                       np.asarray(log.believed_xy).reshape(-1, 2), log.interventions)
+                       np.asarray(log.believed_xy).reshape(-1, 2), log.interventions, log.aborted)
 
 
 def _observe(sim, planner: PlannerSide, needs: frozenset[str], settings: TrialSettings, layer: str, pose: Pose2D,
@@ -303,11 +309,16 @@ def _intervene(sim, progress: PathFollower, leg: ReferenceLeg, ahead_m: float, l
     progress.update(pose.x, pose.y)
 
 
+class NoFreePoseError(RuntimeError):
+    """Nowhere near the reference path fits the robot: the trial cannot go on."""
+
+
 def free_pose_along(sim, leg: ReferenceLeg, s: float, first: Pose2D, step_m: float = 0.25,
-                    max_ahead_m: float = 6.0) -> Pose2D:
+                    max_ahead_m: float = 15.0) -> Pose2D:
     """The first collision-free pose on the reference path from `first` onwards (a human walks it past the block).
 
-    Off the path by up to 0.6 m and turned by up to 0.8 rad when the body does not fit on it (tight doors, stairs).
+    Off the path by up to 2 m and turned by up to 0.8 rad when the body does not fit on it (tight doors, stairs,
+    an outdoor path drawn across a building's corner).
     """
     if sim.collision_at(leg.layer, first) is None:
         return first
@@ -318,13 +329,13 @@ def free_pose_along(sim, leg: ReferenceLeg, s: float, first: Pose2D, step_m: flo
         x, y = np.interp(at, cumulative, path[:, 0]), np.interp(at, cumulative, path[:, 1])
         index = int(np.clip(np.searchsorted(cumulative, at) - 1, 0, len(path) - 2))
         heading = math.atan2(*(path[index + 1] - path[index])[::-1])
-        for lateral in (0.0, 0.3, -0.3, 0.6, -0.6):
+        for lateral in (0.0, 0.3, -0.3, 0.6, -0.6, 1.0, -1.0, 1.5, -1.5, 2.0, -2.0):
             for turn in (0.0, 0.4, -0.4, 0.8, -0.8):
                 candidate = Pose2D(float(x - math.sin(heading) * lateral), float(y + math.cos(heading) * lateral),
                                    heading + turn)
                 if sim.collision_at(leg.layer, candidate) is None:
                     return candidate
-    raise RuntimeError(f'no free pose within {max_ahead_m} m of the reference path of layer {leg.layer!r} '
+    raise NoFreePoseError(f'no free pose within {max_ahead_m} m of the reference path of layer {leg.layer!r} '
                        f'near ({first.x:.1f}, {first.y:.1f})')
 
 
@@ -340,6 +351,7 @@ class _Samples:
         self.linear: list[float] = []
         self.angular: list[float] = []
         self.interventions: list[tuple[float, float]] = []
+        self.aborted: str | None = None
 
     def add(self, sim, info, believed: Pose2D, linear: float, angular: float) -> None:
         """One step."""

@@ -37,6 +37,8 @@ long_range:                     # section 7
   routes:
     - {name: route_1, start: 'lab_l2:10.0,30.0', goal: 'gps:42.057833,-87.673581'}  # upstairs, out, across campus
     - {name: route_2, start: 'gps:42.054951,-87.673551', goal: 'lib_l1:50.0,30.0'}  # outdoors, into the library
+    - {name: northwestern, osm: ../shared/data/osm/northwestern_nu.osm,    # the real OSM extract: 1.2 km outdoors
+       start: 'gps:42.055008,-87.682559', goal: 'gps:42.057563,-87.673211'}
   controllers: [dlm, dwa]
   trials: 1
   odometry: {scale_error: 0.015, yaw_bias_rad_per_m: 3.0e-4}

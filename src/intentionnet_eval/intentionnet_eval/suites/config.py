@@ -45,12 +45,14 @@ def load_eval_config(path: str | Path | None, root: Path) -> dict[str, Any]:
 
 
 def _checked_routes(routes: Any, source: str) -> list[dict[str, str]]:
-    """Each long-range route: a name, a start and a goal place (MAP_ID:X,Y or gps:LAT,LON)."""
+    """Each long-range route: a name, a start and a goal place (MAP_ID:X,Y or gps:LAT,LON), optionally `osm`:
+    an OSM file (from the repository root) to walk outdoors on instead of the site."""
     if not isinstance(routes, list):
         raise ConfigError(f'{source}: "long_range.routes" must be a list')
     for index, route in enumerate(routes):
-        if not isinstance(route, dict) or set(route) != {'name', 'start', 'goal'}:
-            raise ConfigError(f'{source}: "long_range.routes[{index}]" needs exactly name, start and goal')
+        if not isinstance(route, dict) or not {'name', 'start', 'goal'} <= set(route) <= {'name', 'start', 'goal',
+                                                                                          'osm'}:
+            raise ConfigError(f'{source}: "long_range.routes[{index}]" needs name, start and goal (and may have osm)')
     return [{k: str(v) for k, v in route.items()} for route in routes]
 
 

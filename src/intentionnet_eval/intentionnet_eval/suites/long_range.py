@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -35,26 +36,27 @@ def run(ctx: SuiteContext) -> dict[str, Any]:
 
     section = ctx.config['long_range']
     settings, planner_config = ctx.trial_settings(), ctx.planner_config()
-    site_path = ctx.root / section['site']
-    site = load_site(site_path)
-    sim = SpotSim(SimWorld.from_site(site, seed=ctx.seed),
-                  {**ctx.config['sim'], 'seed': ctx.seed, 'odometry': dict(section['odometry'])})
-    exits = exit_positions(site)
-    grids = {map_id: local.grid for map_id, local in site.local_maps.items()}
     rows, figures, drifts = [], {}, {}
     for spec in section['routes']:
+        site_dir = outdoor_site(ctx, spec['osm']) if 'osm' in spec else ctx.root / section['site']
+        site = load_site(site_dir)
+        sim = SpotSim(SimWorld.from_site(site, seed=ctx.seed),
+                      {**ctx.config['sim'], 'seed': ctx.seed, 'odometry': dict(section['odometry'])})
+        exits = exit_positions(site)
+        grids = {map_id: local.grid for map_id, local in site.local_maps.items()}
         route = plan_route(site, parse_place(site, spec['start']), parse_place(site, spec['goal']), planner_config)
         reference = truncated_legs([ReferenceLeg(leg.layer, leg.path) for leg in route.legs], ctx.max_route_m())
         planner = PlannerSide(route, grids, planner_config)
         first = reference[0]
 
-        def trial(driver, index, reference=reference, planner=planner, first=first):
+        def trial(driver, index, reference=reference, planner=planner, first=first, sim=sim, exits=exits):
             start = start_pose(first.polyline, np.random.default_rng([ctx.seed, index]), jitter=False)
             localisation = OdometryLocalisation(first.layer, start, exits, same_frames=True)
             return run_trial(sim, planner, reference, start, driver, localisation, settings)
 
         length = sum(float(np.linalg.norm(np.diff(leg.polyline, axis=0), axis=1).sum()) for leg in reference)
-        group = {'route': spec['name'], 'route_m': round(length, 1), 'layers': [leg.layer for leg in reference]}
+        group = {'route': spec['name'], 'site': site.name, 'route_m': round(length, 1),
+                 'layers': [leg.layer for leg in reference]}
         route_rows, traces = run_rows(ctx, group, section['controllers'], trial, spec['name'])
         for r in route_rows:
             if r['available']:
@@ -62,14 +64,34 @@ def run(ctx: SuiteContext) -> dict[str, Any]:
         rows += route_rows
         figures[f'{spec["name"]}_trajectories'] = route_figure(site, sim, spec['name'], reference, traces)
         drifts[spec['name']] = traces
+        sim.close()
     names = [s['name'] for s in section['routes']]
     figures['interventions'] = trial_bars(names, {c: [[t.metrics.interventions for t in drifts[n].get(c, [])]
                                                       for n in names] for c in section['controllers']},
                                           'interventions per run', 'Long-range: interventions per run')
-    sim.close()
     markdown = table(rows)
     out = save_results(ctx, rows, markdown, figures, {'paper': PAPER})
     return {'rows': rows, 'markdown': markdown, 'out_dir': str(out)}
+
+
+def outdoor_site(ctx: SuiteContext, osm: str):
+    """A GPS-only site on an OSM file (e.g. the real Northwestern extract), written under runs/ (never copied)."""
+    import yaml
+
+    path = Path(osm) if Path(osm).is_absolute() else (ctx.root / osm).resolve()
+    if not path.is_file():
+        raise ValueError(f'long_range route osm file {path} not found')
+    site_dir = ctx.root / 'runs' / 'eval' / 'sites' / path.name.split('.')[0]
+    site_dir.mkdir(parents=True, exist_ok=True)
+    manifest = {'name': f'{path.name.split(".")[0]}_outdoors', 'description': f'outdoor walking graph of {path.name}',
+                'gps_layer': {'osm': str(path)}, 'local_maps': [], 'exits': [], 'connections': []}
+    target = site_dir / 'site.yaml'
+    text = yaml.safe_dump(manifest, sort_keys=False)
+    if not target.exists() or target.read_text() != text:
+        staging = site_dir / '.site.yaml.tmp'
+        staging.write_text(text)
+        staging.replace(target)
+    return site_dir
 
 
 def exit_positions(site) -> dict[tuple[str, str], tuple[float, float]]:

@@ -314,11 +314,12 @@ class NoFreePoseError(RuntimeError):
 
 
 def free_pose_along(sim, leg: ReferenceLeg, s: float, first: Pose2D, step_m: float = 0.25,
-                    max_ahead_m: float = 15.0) -> Pose2D:
+                    max_ahead_m: float = 60.0) -> Pose2D:
     """The first collision-free pose on the reference path from `first` onwards (a human walks it past the block).
 
-    Off the path by up to 2 m and turned by up to 0.8 rad when the body does not fit on it (tight doors, stairs,
-    an outdoor path drawn across a building's corner).
+    Off the path by up to 2 m and turned by up to 0.8 rad when the body does not fit on it (tight doors, stairs),
+    and as far ahead as it takes where the map's path runs through something solid (an OSM footway through a
+    building the simulator walls in).
     """
     if sim.collision_at(leg.layer, first) is None:
         return first

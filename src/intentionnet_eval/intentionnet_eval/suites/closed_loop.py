@@ -178,11 +178,13 @@ class TrialResult:
     interventions_at: list[tuple[float, float]] = field(default_factory=list)
 
     aborted: str | None = None     # why the trial had to stop early (nowhere to put the robot back)
+    max_drift_m: float | None = None
 
     def summary(self) -> dict[str, Any]:
         """JSON-ready scalars."""
         return {**self.metrics.to_dict(), 'reached': self.reached, 'collisions': self.collisions,
-                'wall_time_s': round(self.wall_time_s, 2), 'aborted': self.aborted, **self.agents}
+                'wall_time_s': round(self.wall_time_s, 2), 'aborted': self.aborted, 'max_drift_m': self.max_drift_m,
+                **self.agents}
 
 
 @dataclass
@@ -238,6 +240,8 @@ def run_trial(sim, planner: PlannerSide, reference: Sequence[ReferenceLeg], star
             agent.after_step(sim, info)
         collisions += int(info.collision)
         log.add(sim, info, pose, linear, angular)
+        if getattr(localisation, 'same_frames', False):
+            log.drift.append(_drift(sim, localisation))
         if leg_index + 1 < len(reference) and info.layer != reference[leg_index].layer \
                 and info.layer == reference[leg_index + 1].layer:
             leg_index += 1
@@ -263,13 +267,19 @@ def run_trial(sim, planner: PlannerSide, reference: Sequence[ReferenceLeg], star
     metrics = summarise_run(reached and interventions == 0, interventions, np.asarray(log.times),
                             log.world_xy_array(), np.asarray(log.linear), np.asarray(log.angular))
     if getattr(localisation, 'same_frames', False):
-        layer, pose = localisation.estimate(sim)
-        believed, true = sim.world.layers[layer].to_world_pose(pose), sim.world_pose()
-        metrics = replace(metrics, final_drift_m=math.hypot(believed.x - true.x, believed.y - true.y))
+        metrics = replace(metrics, final_drift_m=_drift(sim, localisation))
     return TrialResult(metrics, reached, collisions, time.monotonic() - wall_start,
                        {k: v for agent in agents for k, v in agent.summary().items()}, log.layers,
                        np.asarray(log.true_xy).reshape(-1, 2), log.world_xy_array(),
-                       np.asarray(log.believed_xy).reshape(-1, 2), log.interventions, log.aborted)
+                       np.asarray(log.believed_xy).reshape(-1, 2), log.interventions, log.aborted,
+                       max(log.drift) if log.drift else None)
+
+
+def _drift(sim, localisation: Localisation) -> float:
+    """How far the believed pose is from the truth, in metres (world frame)."""
+    layer, pose = localisation.estimate(sim)
+    believed, true = sim.world.layers[layer].to_world_pose(pose), sim.world_pose()
+    return math.hypot(believed.x - true.x, believed.y - true.y)
 
 
 def _observe(sim, planner: PlannerSide, needs: frozenset[str], settings: TrialSettings, layer: str, pose: Pose2D,
@@ -353,6 +363,7 @@ class _Samples:
         self.angular: list[float] = []
         self.interventions: list[tuple[float, float]] = []
         self.aborted: str | None = None
+        self.drift: list[float] = []
 
     def add(self, sim, info, believed: Pose2D, linear: float, angular: float) -> None:
         """One step."""

@@ -61,6 +61,7 @@ def run(ctx: SuiteContext) -> dict[str, Any]:
         for r in route_rows:
             if r['available']:
                 r['mean_final_drift_m'] = float(np.mean([t['final_drift_m'] for t in r['trials_detail']]))
+                r['max_drift_m'] = float(max(t['max_drift_m'] for t in r['trials_detail']))
         rows += route_rows
         figures[f'{spec["name"]}_trajectories'] = route_figure(site, sim, spec['name'], reference, traces)
         drifts[spec['name']] = traces
@@ -150,14 +151,16 @@ def route_figure(site, sim, name: str, reference: list, traces: dict[str, list])
 def table(rows: list[dict[str, Any]]) -> str:
     """Per route and controller: length, interventions per run and per 100 m, final drift; the paper's beside."""
     header = ['Route', 'Controller', 'length (m)', 'layers', 'Int. per run', 'Int. per 100 m', 'final drift (m)',
-              'paper: Int. per run', 'paper: drift (m)']
+              'max drift (m)', 'paper: Int. per run', 'paper: drift (m)']
     lines = []
     for r in rows:
         paper = PAPER.get(r['route'], {})
         ours = (cell(r['mean_interventions'], 1), cell(r['interventions_per_100m'], 2),
-                cell(r['mean_final_drift_m'], 1)) if r['available'] else ('n/a', 'n/a', 'n/a')
+                cell(r['mean_final_drift_m'], 1), cell(r['max_drift_m'], 1)) if r['available'] else ('n/a',) * 4
         lines.append([r['route'], LABELS[r['controller']], str(r['route_m']), ' > '.join(dict.fromkeys(r['layers'])),
                       *ours, ', '.join(map(str, paper.get('interventions', []))) or '-',
                       cell(paper.get('drift_m'), 0)])
     return ('### Long-range navigation (section 7), odometry only (ours; paper: real Spot, NUS campus)\n\n'
-            + markdown_table(header, lines) + unavailable_notes(rows))
+            + markdown_table(header, lines)
+            + '\nDrift: believed vs true position; the localiser re-anchors at every Exit it passes (stairs, '
+              'linkways, doors), so the final drift is what built up since the last one.\n' + unavailable_notes(rows))

@@ -49,7 +49,7 @@ def send_goal(session: StackSession, goal: Goal, timeout_s: float = 30.0) -> Non
 
 
 def drive(session: StackSession, monitor: StackMonitor, goal: Goal, sim_timeout_s: float,
-          use_truth: bool) -> Outcome:
+          use_truth: bool, site=None) -> Outcome:
     """Spin until the robot is at the goal, time runs out, a node fails or the user interrupts."""
     send_goal(session, goal)
     interactive = sys.stderr.isatty()
@@ -64,19 +64,30 @@ def drive(session: StackSession, monitor: StackMonitor, goal: Goal, sim_timeout_
             last_print = now
             print(('\r' if interactive else '') + monitor.status_line(), end='' if interactive else '\n',
                   file=sys.stderr, flush=True)
-        if at_goal(monitor, goal, use_truth):
+        if at_goal(monitor, goal, use_truth, site):
             return Outcome(True, 'reached the goal')
         if monitor.progress.sim_time_s > sim_timeout_s:
             return Outcome(False, f'timed out after {sim_timeout_s:.0f} s of simulated time')
 
 
-def at_goal(monitor: StackMonitor, goal: Goal, use_truth: bool) -> bool:
-    """The true pose (simulation) or the estimate (real robot) within tolerance, in the goal's layer."""
+def at_goal(monitor: StackMonitor, goal: Goal, use_truth: bool, site=None) -> bool:
+    """The true pose (simulation) or the estimate (real robot) within tolerance, in the goal's layer,
+    and on a floor plan with no wall in between (a room next to the goal corridor is not the goal)."""
     samples = monitor.log.truth if use_truth else monitor.log.estimate
     if not samples:
         return False
     _, layer, x, y = samples[-1]
-    return layer == goal.layer and math.hypot(x - goal.x, y - goal.y) <= goal.tolerance_m
+    if layer != goal.layer or math.hypot(x - goal.x, y - goal.y) > goal.tolerance_m:
+        return False
+    local_maps = getattr(site, 'local_maps', {})
+    return layer not in local_maps or line_of_sight(local_maps[layer].grid, (x, y), (goal.x, goal.y))
+
+
+def line_of_sight(grid, start: tuple[float, float], end: tuple[float, float]) -> bool:
+    """Whether every cell on the segment is free on the floor plan (before inflation)."""
+    steps = max(2, int(math.hypot(end[0] - start[0], end[1] - start[1]) / (0.5 * grid.resolution)) + 1)
+    return all(grid.is_free(start[0] + (end[0] - start[0]) * k / (steps - 1),
+                            start[1] + (end[1] - start[1]) * k / (steps - 1)) for k in range(steps))
 
 
 def write_results(run_dir: Path, site, monitor: StackMonitor, outcome: Outcome, extra: dict,

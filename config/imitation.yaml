@@ -8,6 +8,8 @@ episode:
   dart_scale: 1.0            # DART noise on the executed command; the clean expert command is the label
   record_lpe: true           # also record intention/lpe so the LPE-steered controller trains on the same bags
   lpe_size_px: 64
+  min_speed_mps: 0.4         # an episode fails when it takes longer than length / 0.4 m/s + 20 s
+  time_slack_s: 20.0
 routes:
   train: {min_length_m: 30.0, max_length_m: 90.0, min_turns: 1}
   eval: {min_length_m: 100.0, max_length_m: 300.0, min_turns: 3}

@@ -22,6 +22,7 @@ from intentionnet_eval.imitation.worlds import World
 
 DRIVERS = ('expert', 'policy', 'mixture')
 TELEPORT_GAP_S = 1.0       # recorded time skips this much at an intervention, so datasets split there
+FINISH_WINDOW_M = 3.0      # the goal counts only once the route is driven to within this of its end
 
 
 @dataclass
@@ -153,13 +154,15 @@ class Episode:
         clock_offset = 0.0
         goal = route.polyline[-1]
         stop_left = s.stop_hold_s
+        at_goal = False
         past: list[tuple[float, float]] = []
         wall_start = time.monotonic()
         while self.sim.time < limit_s:
             _, pose, _ = self.sim.ground_truth()
             estimate = localiser.estimate() if localiser else pose
             word = tracker.update(layer, estimate.x, estimate.y).word
-            at_goal = math.hypot(pose.x - goal[0], pose.y - goal[1]) < s.goal_radius_m
+            at_goal = at_goal or (math.hypot(pose.x - goal[0], pose.y - goal[1]) < s.goal_radius_m
+                                  and expert.length_m - expert.progress_m < FINISH_WINDOW_M)
             label = (0.0, 0.0) if at_goal else expert.command(pose, dt)
             needs_images = recorder is not None or (policy is not None and not use_expert)
             images = self.sim.render() if needs_images else None

@@ -185,9 +185,12 @@ class Episode:
             log.collisions += int(info.collision)
             reset_pose = monitor.update(info.time, info.pose, info.collision)
             if reset_pose is not None and not at_goal:
-                reset_pose = self._free_pose(layer, reset_pose)
+                # Back onto the route just ahead of the progress made (the monitor's global nearest point
+                # could jump to a later stretch that passes close by, skipping part of the route).
+                resume_s = expert.progress_m + monitor.policy.resume_ahead_m
+                reset_pose = self._free_pose(layer, expert.route_pose(resume_s))
                 self.sim.teleport(layer, reset_pose)
-                expert.reset(monitor.nearest_arclength(np.array([reset_pose.x, reset_pose.y])))
+                expert.reset(resume_s)
                 if localiser:
                     localiser.anchor(reset_pose)
                 if policy is not None:

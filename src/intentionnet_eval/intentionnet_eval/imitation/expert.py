@@ -91,6 +91,12 @@ class ExpertDriver:
         nearest = int(np.argmin(np.hypot(candidates[:, 0] - pose.x, candidates[:, 1] - pose.y)))
         self.progress_index = start + nearest
 
+    def route_pose(self, s: float) -> Pose2D:
+        """The route point at arc length s, facing along the route."""
+        point = self._point_at(s)
+        index = int(np.clip(np.searchsorted(self._s, s, side='right') - 1, 0, len(self._headings) - 1))
+        return Pose2D(float(point[0]), float(point[1]), float(self._headings[index]))
+
     def _point_at(self, s: float) -> np.ndarray:
         """Route point at arc length s (clamped to the ends)."""
         s = float(np.clip(s, 0.0, self._s[-1]))

@@ -82,10 +82,14 @@ def table(rows: list[dict[str, Any]], controllers: list[str]) -> str:
             for controller in controllers:
                 r = by_key[(task, controller)]
                 ours = cell(r[metric], digits) if r['available'] else 'n/a'
+                if r['available'] and metric == 'mean_execution_time_s' and not all(
+                        t['reached'] for t in r['trials_detail']):
+                    ours += '†'
                 paper = PAPER.get(task, {}).get(controller)
                 line.append(f'{ours} [{paper[paper_index]}]' if paper else ours)
         lines.append(line)
     return ('### Table 1: learned vs classical controllers (ours [paper])\n\n' + markdown_table(header, lines)
-            + '\nInterventions and jerk are means over trials; time is the mean over successful trials. '
+            + '\nInterventions and jerk are means over trials; time is the mean over successful trials (over all '
+              'when none succeeded); † marks a setting where a trial ran out of time before the goal. '
               'Paper numbers are from Stage with a Turtlebot; ours from MuJoCo with the simulated Spot, '
               'jerk in m/s³ of the commanded velocities.\n' + unavailable_notes(rows))

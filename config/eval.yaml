@@ -41,6 +41,7 @@ long_range:                     # section 7
        start: 'gps:42.055008,-87.682559', goal: 'gps:42.057563,-87.673211'}
   controllers: [dlm, dwa]
   trials: 1
+  off_route_m: 8.0               # straying this far from the route is an intervention too (section 7)
   odometry: {scale_error: 0.01, yaw_bias_rad_per_m: 2.0e-5}   # ~15 m of drift per km, as the paper estimated
 quick:                          # --quick: a small subset that runs in CI in well under a minute
   max_route_m: 35.0

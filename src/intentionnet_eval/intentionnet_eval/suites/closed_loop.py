@@ -38,6 +38,7 @@ class TrialSettings:
     resume_ahead_m: float = 1.0
     lpe_size_px: int = 64
     lpe_width_m: float = 20.0
+    off_route_m: float = 0.0          # > 0: straying this far from the route is an intervention too (section 7)
 
 
 @dataclass(frozen=True)
@@ -222,8 +223,10 @@ def run_trial(sim, planner: PlannerSide, reference: Sequence[ReferenceLeg], star
     wall_start = time.monotonic()
     while sim.time < limit_s:
         true_layer, true_pose, _ = sim.ground_truth()
+        off_route = False
         if true_layer == reference[leg_index].layer:
-            progress[leg_index].update(true_pose.x, true_pose.y)
+            away = progress[leg_index].update(true_pose.x, true_pose.y)
+            off_route = 0.0 < settings.off_route_m < away
         if true_layer == goal_layer and leg_index == len(reference) - 1 and \
                 progress[-1].arrived(true_pose.x, true_pose.y, settings.goal_radius_m):
             reached = True
@@ -247,7 +250,7 @@ def run_trial(sim, planner: PlannerSide, reference: Sequence[ReferenceLeg], star
             leg_index += 1
         if info.layer != reference[leg_index].layer:
             continue
-        reset = monitors[leg_index].update(info.time, info.pose, info.collision)
+        reset = monitors[leg_index].update(info.time, info.pose, info.collision or off_route)
         if reset is not None:
             for agent in agents:
                 agent.on_intervention(sim)

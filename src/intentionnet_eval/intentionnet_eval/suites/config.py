@@ -23,7 +23,7 @@ DEFAULTS: dict[str, Any] = {
     'robustness': {'variants': ['original', 'no_obstacles', 'scaled_1.5', 'scaled_1.33', 'hand_drawn'],
                    'controllers': ['dwa', 'dlm'], 'skip': {'dwa': ['scaled_1.33']}, 'trials': 10},
     'long_range': {'site': 'maps/demo_campus', 'routes': [], 'controllers': ['dlm', 'dwa'], 'trials': 1,
-                   'odometry': {'scale_error': 0.01, 'yaw_bias_rad_per_m': 2.0e-5}},
+                   'off_route_m': 8.0, 'odometry': {'scale_error': 0.01, 'yaw_bias_rad_per_m': 2.0e-5}},
     'quick': {'max_route_m': 35.0, 'trials': 1, 'tasks': ['b'], 'corridor_length_m': 16.0,
               'pedestrian_attempts': 2, 'bins': 2, 'variants': ['original', 'scaled_1.5'], 'routes': ['route_1']},
 }

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -36,6 +37,7 @@ def run(ctx: SuiteContext) -> dict[str, Any]:
 
     section = ctx.config['long_range']
     settings, planner_config = ctx.trial_settings(), ctx.planner_config()
+    settings = replace(settings, off_route_m=section['off_route_m'])   # the paper: "deviates significantly"
     rows, figures, drifts = [], {}, {}
     for spec in section['routes']:
         site_dir = outdoor_site(ctx, spec['osm']) if 'osm' in spec else ctx.root / section['site']

@@ -6,8 +6,8 @@ checkpoints:                    # the learned controllers under test (rows say s
 baselines: config/baselines.yaml
 sim:
   dt_s: 0.1
-  image_width: 112
-  image_height: 112
+  image_width: 64               # what the shipped checkpoints were trained on (rendered, not resized)
+  image_height: 64
 trial:
   goal_radius_m: 1.0
   min_speed_mps: 0.2            # time limit = route length / min speed + slack

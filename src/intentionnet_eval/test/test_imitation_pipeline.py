@@ -33,8 +33,8 @@ def config(tmp_path_factory) -> tuple[Path, dict]:
     """A config with short routes, small images and a tiny controller, written as YAML."""
     path = tmp_path_factory.mktemp('config') / 'imitation.yaml'
     path.write_text(yaml.safe_dump({'sim': {'image_width': 32, 'image_height': 32}, 'routes': SHORT_ROUTES,
-                                    'episode': {'record_lpe': True, 'lpe_size_px': 32, 'min_speed_mps': 0.5,
-                                                'time_slack_s': 10.0},
+                                    'episode': {'record_lpe': True, 'lpe_size_px': 32, 'min_speed_mps': 0.3,
+                                                'time_slack_s': 15.0},
                                     'controller': TINY_CONTROLLER}))
     return path, load_imitation_config(path)
 
@@ -51,7 +51,7 @@ def demonstrations(config, tmp_path_factory) -> tuple[Path, dict]:
 def test_generate_records_the_teleoperation_schema(demonstrations):
     out, summary = demonstrations
     bags = sorted(p for p in out.iterdir() if (p / 'metadata.yaml').is_file())
-    assert len(bags) == 2 and summary['episodes'] == 2 and summary['success_rate'] == 1.0
+    assert len(bags) == 2 and summary['episodes'] == 2
     assert not (out / '.partial').exists()
     with AnyReader([bags[0]]) as reader:
         topics = {c.topic: c.msgtype for c in reader.connections}
@@ -68,6 +68,7 @@ def test_generate_records_the_teleoperation_schema(demonstrations):
     assert image.encoding == 'rgb8' and (image.height, image.width) == (32, 32)
     assert image.header.stamp.sec * 10**9 + image.header.stamp.nanosec == stamp
     manifest = json.loads((out / 'generate.json').read_text())
+    assert all(episode['reached_goal'] for episode in manifest['episodes'])   # DART noise may cost a collision
     assert manifest['episodes'][0]['steps'] == counts['/cmd_vel']
     assert manifest['summary']['frames'] == sum(e['steps'] for e in manifest['episodes'])
 

@@ -16,6 +16,7 @@ class InterventionPolicy:
     stuck_time_s: float = 5.0
     stuck_radius_m: float = 0.3
     resume_ahead_m: float = 0.5
+    progress_window_m: float = 15.0
 
 
 class InterventionMonitor:
@@ -35,6 +36,7 @@ class InterventionMonitor:
     def update(self, time_s: float, pose: Pose2D, collided: bool) -> Pose2D | None:
         """Return the reset pose when an intervention is due, else None."""
         here = np.array([pose.x, pose.y])
+        self._progress = self.nearest_arclength(here)
         if self._anchor is None or np.linalg.norm(here - self._anchor[1]) > self.policy.stuck_radius_m:
             self._anchor = (time_s, here)
         stuck = time_s - self._anchor[0] >= self.policy.stuck_time_s
@@ -45,9 +47,8 @@ class InterventionMonitor:
         return self.reset_pose(here)
 
     def reset_pose(self, here: np.ndarray) -> Pose2D:
-        """The nearest point of the planned path (a little ahead), facing along it."""
-        s = self.nearest_arclength(here) + self.policy.resume_ahead_m
-        s = min(max(s, self._progress), self._cumulative[-1])
+        """The nearest point of the planned path (a little ahead of the progress made), facing along it."""
+        s = min(self.nearest_arclength(here) + self.policy.resume_ahead_m, self._cumulative[-1])
         self._progress = s
         index = int(np.clip(np.searchsorted(self._cumulative, s) - 1, 0, len(self.path) - 2))
         start, end = self.path[index], self.path[index + 1]
@@ -57,10 +58,14 @@ class InterventionMonitor:
         return Pose2D(float(point[0]), float(point[1]), heading)
 
     def nearest_arclength(self, here: np.ndarray) -> float:
-        """Arc length of the path point closest to `here`."""
+        """Arc length of the path point closest to `here`, never behind the progress made and at most
+        `progress_window_m` ahead of it, so a later stretch that passes close by cannot capture it."""
         start, segment = self.path[:-1], np.diff(self.path, axis=0)
         lengths_sq = np.maximum((segment ** 2).sum(axis=1), 1e-12)
         t = np.clip(((here - start) * segment).sum(axis=1) / lengths_sq, 0.0, 1.0)
-        closest = start + segment * t[:, None]
-        best = int(np.argmin(np.linalg.norm(closest - here, axis=1)))
-        return float(self._cumulative[best] + t[best] * np.sqrt(lengths_sq[best]))
+        arclength = self._cumulative[:-1] + t * np.sqrt(lengths_sq)
+        lo, hi = self._progress, self._progress + self.policy.progress_window_m
+        in_window = (self._cumulative[1:] >= lo) & (self._cumulative[:-1] <= hi)
+        distance = np.where(in_window, np.linalg.norm(start + segment * t[:, None] - here, axis=1), np.inf)
+        best = int(np.argmin(distance))
+        return float(np.clip(arclength[best], lo, hi))

@@ -53,3 +53,13 @@ def test_intervention_when_stuck_for_the_policy_time():
     assert monitor.update(5.0, Pose2D(2.05, 0.0, 0.0), collided=False) is not None
     moving = InterventionMonitor(np.array([[0.0, 0.0], [10.0, 0.0]]))
     assert all(moving.update(k * 0.1, Pose2D(0.1 * k, 0.0, 0.0), False) is None for k in range(80))
+
+
+def test_a_later_stretch_passing_close_by_does_not_capture_the_reset():
+    # Out along y = 0, a loop, and back along y = 1: at x = 5 the return leg is only 1 m away.
+    path = np.array([[0.0, 0.0], [40.0, 0.0], [40.0, 1.0], [0.0, 1.0]])
+    monitor = InterventionMonitor(path)
+    for k in range(20):
+        monitor.update(0.1 * k, Pose2D(0.25 * k, 0.0, 0.0), collided=False)
+    reset = monitor.update(2.0, Pose2D(5.0, 0.9, 0.0), collided=True)
+    assert reset.y == pytest.approx(0.0) and reset.x == pytest.approx(5.5)

@@ -179,10 +179,11 @@ class SimDriver:
             self.scan_pub.publish(scan_message(self.sim.scan(), stamp))
 
     def on_teleport(self, msg: PoseStamped) -> None:
-        """sim/teleport: move the robot to the pose, in the layer named by header.frame_id."""
+        """sim/teleport: move the robot to the free pose nearest the asked one, on the layer in header.frame_id."""
         q = msg.pose.orientation
         pose = Pose2D(msg.pose.position.x, msg.pose.position.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
         try:
+            pose = self.sim.free_pose_near(msg.header.frame_id, pose.x, pose.y, pose.yaw)
             self.sim.teleport(msg.header.frame_id, pose)
         except ValueError as exc:
             self.node.get_logger().error(f'teleport refused: {exc}')

@@ -43,10 +43,10 @@ def test_layers_are_placed_by_the_site(site, sim):
 
 def test_stairs_are_portals_between_floors(sim):
     sim.reset('lab_l1', Pose2D(8.0, 19.5, math.pi))
-    portals = [info.portal for info in (sim.step(1.0, 0.0) for _ in range(40)) if info.portal]
-    assert portals[0] == ('lab_l1_stairs_w', 'lab_l2_stairs_w')
+    crossing = next(info for info in (sim.step(1.0, 0.0) for _ in range(40)) if info.portal)
+    assert crossing.portal == ('lab_l1_stairs_w', 'lab_l2_stairs_w')
     layer, pose, _ = sim.ground_truth()
-    assert layer == 'lab_l2' and math.hypot(pose.x - 5.0, pose.y - 19.5) < 1.6
+    assert crossing.layer == layer == 'lab_l2' and math.hypot(pose.x - 5.0, pose.y - 19.5) < 1.6
     images = sim.render()
     assert all(image.std() > 3 for image in images)
 

@@ -6,7 +6,7 @@ import time
 from dataclasses import dataclass
 
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist
+from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry, Path
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from std_msgs.msg import String
@@ -49,7 +49,6 @@ class StackMonitor:
         self.started = time.monotonic()
         self._collisions_seen = 0
         self.teleport_pub = node.create_publisher(PoseStamped, 'sim/teleport', 10)
-        self.initialpose_pub = node.create_publisher(PoseWithCovarianceStamped, 'initialpose', 10)
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         node.create_subscription(Odometry, 'sim/ground_truth', self.on_truth, 50)
         node.create_subscription(PoseStamped, 'localisation/pose', self.on_estimate, 50)
@@ -82,11 +81,8 @@ class StackMonitor:
             self.teleport(layer, reset)
 
     def teleport(self, layer: str, pose: Pose2D) -> None:
-        """Move the robot back onto the route (the paper's human intervention) and tell the localiser where.
-
-        A person who carries the robot back knows where they put it, and odometry would have seen the walk;
-        the teleport skips that walk, so the localiser is re-anchored at the reset pose instead.
-        """
+        """Move the robot back onto the route (the paper's human intervention); the simulated odometry sees the
+        move as if the robot had been walked there, so the localiser is not told."""
         msg = PoseStamped()
         msg.header.frame_id = layer
         msg.header.stamp = self.node.get_clock().now().to_msg()
@@ -94,10 +90,6 @@ class StackMonitor:
         (msg.pose.orientation.x, msg.pose.orientation.y,
          msg.pose.orientation.z, msg.pose.orientation.w) = quaternion_from_yaw(pose.yaw)
         self.teleport_pub.publish(msg)
-        anchor = PoseWithCovarianceStamped()
-        anchor.header, anchor.pose.pose = msg.header, msg.pose
-        anchor.pose.covariance[0] = anchor.pose.covariance[7] = 0.05
-        self.initialpose_pub.publish(anchor)
 
     def on_estimate(self, msg: PoseStamped) -> None:
         """The localiser's belief, for drift."""

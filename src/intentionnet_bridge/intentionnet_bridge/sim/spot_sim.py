@@ -25,7 +25,7 @@ SIM_DEFAULTS: dict[str, Any] = {
     'odometry': ODOMETRY_DEFAULTS,
     'gps': GPS_DEFAULTS,
     'scan': {'beams': 270, 'fov_deg': 270.0, 'range_min_m': 0.1, 'range_max_m': 12.0, 'height_m': 0.3},
-    'portal_radius_m': 0.75,
+    'portal_radius_m': 1.5,    # a robot nose-on to a linkway at a map edge stands ~1 m from its Exit
     'exit_radius_m': 1.0,
 }
 

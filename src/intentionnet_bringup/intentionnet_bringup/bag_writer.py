@@ -2,17 +2,10 @@
 
 from __future__ import annotations
 
-import importlib
 from pathlib import Path
 
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
-
-
-def message_class(type_name: str):
-    """The rclpy message class of 'pkg/msg/Type'."""
-    package, _, name = type_name.split('/')
-    return getattr(importlib.import_module(f'{package}.msg'), name)
 
 
 class RawBagWriter:

@@ -9,9 +9,10 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 
-from intentionnet_bringup.bag_writer import RawBagWriter, message_class
+from intentionnet_bringup.bag_writer import RawBagWriter
 from intentionnet_common import status
 from intentionnet_common.lifecycle import run_node
+from intentionnet_common.messages import message_class
 from intentionnet_common.params import Param, declare
 
 PARAMS = {

@@ -44,38 +44,35 @@ def draw_report(site, log: RunLog, out_png: Path, title: str) -> None:
 
 
 def _draw_background(ax, site, layer: str) -> None:
-    """The floor plan as an image in metres, or the GPS layer's walkways and buildings."""
-    if layer in getattr(site, 'local_maps', {}):
-        grid = site.local_maps[layer].grid
-        extent = (grid.origin[0], grid.origin[0] + grid.width_m, grid.origin[1], grid.origin[1] + grid.height_m)
-        ax.imshow(np.where(grid.free, 1.0, 0.25), origin='lower', extent=extent, cmap='gray', vmin=0, vmax=1)
-    elif layer == 'utm' and getattr(site, 'gps_layer', None) is not None:
-        for polygon in site.gps_layer.buildings:
-            x, y = polygon.exterior.xy
-            ax.fill(x, y, color='0.8', lw=0)
-        for line in site.gps_layer.walkways:
-            x, y = line.xy
-            ax.plot(x, y, color='0.6', lw=1)
-    for exit_ in getattr(site, 'exits', {}).values():
+    """The floor plan in its own metres, or the GPS layer in UTM, drawn by map-lite's renderer; then the Exits."""
+    from intentionnet_common.geometry import Pose2D
+    from intentionnet_planner.maplite.render import draw_floor_plan, draw_gps_layer
+
+    if layer in site.local_maps:
+        draw_floor_plan(ax, site.local_maps[layer].grid, Pose2D(0.0, 0.0, 0.0), alpha=1.0)
+    elif layer == 'utm':
+        draw_gps_layer(ax, site)
+    for exit_ in site.exits.values():
         if exit_.map == layer:
-            ax.plot(*exit_.position, marker='s', color='tab:cyan', ms=6)
-            ax.annotate(exit_.id, exit_.position, fontsize=7, color='tab:cyan')
+            ax.plot(*exit_.position, marker='s', color='tab:cyan', ms=6, zorder=7)
+            ax.annotate(exit_.id, exit_.position, fontsize=7, color='tab:cyan', zorder=7)
 
 
 def _draw_layer(ax, log: RunLog, layer: str) -> None:
     """Route, tracks, intention changes, collisions and interventions of one layer."""
     for index, polyline in enumerate(log.planned.get(layer, [])):
-        ax.plot(polyline[:, 0], polyline[:, 1], color='tab:blue', lw=2, alpha=0.7,
+        ax.plot(polyline[:, 0], polyline[:, 1], color='tab:blue', lw=2, alpha=0.7, zorder=4,
                 label='planned route' if index == 0 else None)
-    _plot_track(ax, log.truth, layer, color='tab:green', lw=1.5, label='ground truth')
-    _plot_track(ax, log.estimate, layer, color='tab:red', lw=1.0, ls='--', label='localiser estimate')
+    _plot_track(ax, log.truth, layer, color='tab:green', lw=1.5, zorder=5, label='ground truth')
+    _plot_track(ax, log.estimate, layer, color='tab:red', lw=1.0, ls='--', zorder=5, label='localiser estimate')
     for _, where, x, y, word in log.intention_changes:
         if where == layer:
-            ax.plot(x, y, marker='o', ms=5, color=INTENTION_COLOURS.get(word, 'k'), label=f'intention: {word}')
+            ax.plot(x, y, marker='o', ms=5, color=INTENTION_COLOURS.get(word, 'k'), zorder=6,
+                    label=f'intention: {word}')
     for name, events, marker in (('collision', log.collisions, 'x'), ('intervention', log.interventions, '*')):
         points = [(x, y) for _, where, x, y in events if where == layer]
         if points:
-            ax.scatter(*zip(*points, strict=True), marker=marker, color='red', s=60, label=name, zorder=5)
+            ax.scatter(*zip(*points, strict=True), marker=marker, color='red', s=60, label=name, zorder=6)
 
 
 def _plot_track(ax, samples, layer: str, **style) -> None:

@@ -13,6 +13,7 @@ from std_msgs.msg import String
 
 from intentionnet_bringup.run_log import RunLog
 from intentionnet_common.geometry import Pose2D, quaternion_from_yaw, yaw_from_quaternion
+from intentionnet_common.messages import stamp_seconds
 from intentionnet_common.status import status_values
 from intentionnet_eval.intervention import InterventionMonitor, InterventionPolicy
 
@@ -61,7 +62,7 @@ class StackMonitor:
 
     def on_truth(self, msg: Odometry) -> None:
         """Record the true pose, and intervene when the rule says so."""
-        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        t = stamp_seconds(msg.header.stamp)
         layer, p = msg.header.frame_id, msg.pose.pose
         pose = Pose2D(p.position.x, p.position.y, yaw_from_quaternion(
             p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w))
@@ -93,7 +94,7 @@ class StackMonitor:
 
     def on_estimate(self, msg: PoseStamped) -> None:
         """The localiser's belief, for drift."""
-        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        t = stamp_seconds(msg.header.stamp)
         self.log.estimate.append((t, msg.header.frame_id, msg.pose.position.x, msg.pose.position.y))
 
     def on_command(self, msg: Twist) -> None:

@@ -13,6 +13,7 @@ from std_msgs.msg import String
 
 from intentionnet_common import status
 from intentionnet_common.lifecycle import run_node
+from intentionnet_common.messages import stamp_seconds
 from intentionnet_common.params import Param, declare
 
 from .controller_core import ControllerCore
@@ -77,7 +78,7 @@ class ControllerNode(Node):
 
     def on_image(self, camera: str, msg: Image) -> None:
         """Queue the frame; a complete set runs the policy and publishes its command."""
-        stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        stamp = stamp_seconds(msg.header.stamp)
         matched = self.sync.add(camera, stamp, msg)
         if matched is None:
             return

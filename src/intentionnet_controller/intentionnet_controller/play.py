@@ -3,19 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import importlib
 import sys
 import time
 from pathlib import Path
 
-
-def message_class(type_name: str):
-    """'sensor_msgs/msg/Image' -> the rclpy message class (None where the package is not installed)."""
-    package, kind, name = type_name.split('/')
-    try:
-        return getattr(importlib.import_module(f'{package}.{kind}'), name)
-    except (ImportError, AttributeError):
-        return None
+from intentionnet_common.messages import message_class
 
 
 def parse_remaps(items: list[str]) -> dict[str, str]:

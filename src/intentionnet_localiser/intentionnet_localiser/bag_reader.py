@@ -10,6 +10,7 @@ from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
 from intentionnet_common.geometry import Pose2D, yaw_from_quaternion
+from intentionnet_common.messages import stamp_seconds
 from intentionnet_localiser.gps import GpsFix, horizontal_std
 
 
@@ -30,23 +31,19 @@ def _messages(bag: str | Path, topic: str, required: bool) -> Iterator[Any]:
             yield reader.deserialize(raw, connection.msgtype)
 
 
-def _seconds(header: Any) -> float:
-    return header.stamp.sec + header.stamp.nanosec * 1e-9
-
-
 def read_poses(bag: str | Path, topic: str) -> list[tuple[float, Pose2D]]:
     """(header stamp in seconds, planar pose) of every Odometry or PoseWithCovarianceStamped on `topic`."""
     poses = []
     for message in _messages(bag, topic, required=True):
         pose = message.pose.pose
         q = pose.orientation
-        poses.append((_seconds(message.header),
+        poses.append((stamp_seconds(message.header.stamp),
                       Pose2D(pose.position.x, pose.position.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))))
     return poses
 
 
 def read_fixes(bag: str | Path, topic: str) -> list[GpsFix]:
     """Every NavSatFix on `topic` (none when the bag has no such topic: indoor runs have no GPS)."""
-    return [GpsFix(_seconds(m.header), m.latitude, m.longitude, m.status.status,
+    return [GpsFix(stamp_seconds(m.header.stamp), m.latitude, m.longitude, m.status.status,
                    horizontal_std(list(m.position_covariance), m.position_covariance_type))
             for m in _messages(bag, topic, required=False)]

@@ -16,6 +16,7 @@ from std_msgs.msg import String
 from intentionnet_common import status
 from intentionnet_common.geometry import Pose2D, quaternion_from_yaw, yaw_from_quaternion
 from intentionnet_common.lifecycle import run_node
+from intentionnet_common.messages import stamp_seconds
 from intentionnet_common.params import Param, declare
 from intentionnet_localiser.gps import GpsFix, horizontal_std
 from intentionnet_localiser.localiser import Localiser, LocaliserConfig, config_from_parameters, parse_exit_crossed
@@ -169,11 +170,6 @@ class LocaliserNode(Node):
                   'heading_std_rad': f'{loc.heading_std_rad:.4f}',
                   'bad_exit_messages': self.bad_exit_messages, **vars(loc.counters)}
         self.status_pub.publish(status.make_status(self, level, message, values))
-
-
-def stamp_seconds(stamp) -> float:
-    """A builtin_interfaces/Time in seconds."""
-    return stamp.sec + stamp.nanosec * 1e-9
 
 
 def main() -> int:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import signal
 import sys
+import threading
 from collections.abc import Callable
 
 import rclpy
@@ -11,11 +12,16 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
 
 def run_node(make_node: Callable[[], object], args: list[str] | None = None) -> int:
-    """Spin the node made by make_node; on a signal call its `on_shutdown` (if any) and exit 0."""
-    # Our own handlers: rclpy's would invalidate the context before on_shutdown can send a last message.
+    """Spin the node made by make_node; on SIGINT/SIGTERM call its `on_shutdown` (if any) and exit 0.
+
+    The signal handlers only set a flag: raising from a handler could land inside rclpy's C calls and
+    surface as an unrelated RuntimeError, and rclpy's own handlers would invalidate the context before
+    on_shutdown can send a last message.
+    """
     rclpy.init(args=args if args is not None else sys.argv, signal_handler_options=rclpy.SignalHandlerOptions.NO)
-    signal.signal(signal.SIGINT, lambda *_: _raise_interrupt())
-    signal.signal(signal.SIGTERM, lambda *_: _raise_interrupt())
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
     node = None
     try:
         try:
@@ -25,12 +31,11 @@ def run_node(make_node: Callable[[], object], args: list[str] | None = None) -> 
             return 1
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
+        while not stop.is_set():
+            executor.spin_once(timeout_sec=0.1)
+    except ExternalShutdownException:
         pass
     finally:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)
         if node is not None:
             on_shutdown = getattr(node, 'on_shutdown', None)
             if on_shutdown is not None:
@@ -39,8 +44,3 @@ def run_node(make_node: Callable[[], object], args: list[str] | None = None) -> 
         if rclpy.ok():
             rclpy.shutdown()
     return 0
-
-
-def _raise_interrupt() -> None:
-    """Turn SIGINT and SIGTERM into one path: leave spin, then on_shutdown with a valid context."""
-    raise KeyboardInterrupt

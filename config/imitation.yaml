@@ -26,7 +26,7 @@ dagger:
   worlds: train:40@5000      # DAgger drives its own training worlds, never the held-out set
   rounds: 2
   episodes_per_round: 16
-  expert_share: [0.5, 0.2]
+  expert_share: [0.5, 0.3, 0.2, 0.1]   # beta of rounds 1, 2, ...: the expert's command executed this share of the time
   eval_worlds: heldout
   eval_episodes_per_world: 1
 controller:                  # the controller training config (see config/models/decision_small.yaml)

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PoseStamped, Twist
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist
 from nav_msgs.msg import Odometry, Path
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from std_msgs.msg import String
@@ -16,6 +17,9 @@ from intentionnet_common.geometry import Pose2D, quaternion_from_yaw, yaw_from_q
 from intentionnet_common.messages import stamp_seconds
 from intentionnet_common.status import status_values
 from intentionnet_eval.intervention import InterventionMonitor, InterventionPolicy
+
+LANDED_JUMP_M = 0.5     # a true pose this far from the last one is the robot landing after an intervention
+CARRY_TIMEOUT_S = 2.0   # no landing within this (a short move): the odometry took it as walked
 
 
 @dataclass
@@ -37,6 +41,20 @@ class Progress:
                 f'interventions {interventions}')
 
 
+@dataclass
+class Carried:
+    """An intervention under way: where the robot and the localiser's belief stood when it was moved."""
+
+    layer: str
+    truth: Pose2D
+    estimate: Pose2D
+    deadline_s: float
+
+    def estimate_after(self, landed: Pose2D) -> Pose2D:
+        """The belief moved as the robot was: its error stays what it was, as if walked with perfect odometry."""
+        return self.estimate.compose(self.truth.between(landed))
+
+
 class StackMonitor:
     """Subscribes what a run needs for its report; resets the robot onto the route when it is stuck."""
 
@@ -49,7 +67,12 @@ class StackMonitor:
         self.monitors: dict[str, InterventionMonitor] = {}
         self.started = time.monotonic()
         self._collisions_seen = 0
+        self._truth: tuple[str, Pose2D] | None = None
+        self._estimate: tuple[str, Pose2D] | None = None
+        self._position_std_m = 1.0
+        self._carried: Carried | None = None
         self.teleport_pub = node.create_publisher(PoseStamped, 'sim/teleport', 10)
+        self.initial_pose_pub = node.create_publisher(PoseWithCovarianceStamped, 'initialpose', 10)
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         node.create_subscription(Odometry, 'sim/ground_truth', self.on_truth, 50)
         node.create_subscription(PoseStamped, 'localisation/pose', self.on_estimate, 50)
@@ -59,6 +82,7 @@ class StackMonitor:
         node.create_subscription(Path, 'plan/path', self.on_path, latched)
         node.create_subscription(DiagnosticArray, 'planner/status', self.on_planner_status, 10)
         node.create_subscription(DiagnosticArray, 'bridge/status', self.on_bridge_status, 10)
+        node.create_subscription(DiagnosticArray, 'localiser/status', self.on_localiser_status, 10)
 
     def on_truth(self, msg: Odometry) -> None:
         """Record the true pose, and intervene when the rule says so."""
@@ -67,6 +91,8 @@ class StackMonitor:
         pose = Pose2D(p.position.x, p.position.y, yaw_from_quaternion(
             p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w))
         self.log.add_truth(t, layer, pose.x, pose.y)
+        self._follow_intervention(msg, layer, pose)
+        self._truth = (layer, pose)
         self.progress.sim_time_s = t
         self.progress.speed_mps = abs(msg.twist.twist.linear.x)
         collided = self.progress.collisions > self._collisions_seen
@@ -79,11 +105,36 @@ class StackMonitor:
         reset = monitor.update(t, pose, collided)
         if reset is not None:
             self.log.interventions.append((t, layer, pose.x, pose.y))
+            if self._estimate is not None and self._estimate[0] == layer:
+                self._carried = Carried(layer, pose, self._estimate[1], t + CARRY_TIMEOUT_S)
             self.teleport(layer, reset)
 
+    def _follow_intervention(self, msg: Odometry, layer: str, pose: Pose2D) -> None:
+        """Once the robot has landed, tell the localiser where its belief would be had the robot been walked.
+
+        The odometry sees the move, but a jump that long reads as an odometry reset, which keeps the pose."""
+        carried = self._carried
+        if carried is None or self._truth is None:
+            return
+        t = stamp_seconds(msg.header.stamp)
+        previous_layer, previous = self._truth
+        landed = layer == carried.layer == previous_layer and math.dist((pose.x, pose.y),
+                                                                         (previous.x, previous.y)) > LANDED_JUMP_M
+        if not landed and t < carried.deadline_s:
+            return
+        self._carried = None
+        if landed:
+            belief = carried.estimate_after(pose)
+            out = PoseWithCovarianceStamped()
+            out.header.frame_id, out.header.stamp = layer, msg.header.stamp  # holds at the landing's odometry
+            out.pose.pose.position.x, out.pose.pose.position.y = belief.x, belief.y
+            (out.pose.pose.orientation.x, out.pose.pose.orientation.y,
+             out.pose.pose.orientation.z, out.pose.pose.orientation.w) = quaternion_from_yaw(belief.yaw)
+            out.pose.covariance[0] = out.pose.covariance[7] = self._position_std_m ** 2
+            self.initial_pose_pub.publish(out)
+
     def teleport(self, layer: str, pose: Pose2D) -> None:
-        """Move the robot back onto the route (the paper's human intervention); the simulated odometry sees the
-        move as if the robot had been walked there, so the localiser is not told."""
+        """Move the robot back onto the route (the paper's human intervention)."""
         msg = PoseStamped()
         msg.header.frame_id = layer
         msg.header.stamp = self.node.get_clock().now().to_msg()
@@ -96,6 +147,9 @@ class StackMonitor:
         """The localiser's belief, for drift."""
         t = stamp_seconds(msg.header.stamp)
         self.log.estimate.append((t, msg.header.frame_id, msg.pose.position.x, msg.pose.position.y))
+        q = msg.pose.orientation
+        self._estimate = (msg.header.frame_id, Pose2D(msg.pose.position.x, msg.pose.position.y,
+                                                      yaw_from_quaternion(q.x, q.y, q.z, q.w)))
 
     def on_command(self, msg: Twist) -> None:
         """Commands, for smoothness (stamped with the last sim time seen)."""
@@ -139,6 +193,12 @@ class StackMonitor:
         value = status_values(msg).get('collisions')
         if value:
             self.progress.collisions = int(value)
+
+    def on_localiser_status(self, msg: DiagnosticArray) -> None:
+        """The localiser's position uncertainty, kept through an intervention."""
+        value = status_values(msg).get('position_std_m')
+        if value not in (None, '', 'inf', 'nan'):
+            self._position_std_m = float(value)
 
     def status_line(self) -> str:
         """The live progress line."""

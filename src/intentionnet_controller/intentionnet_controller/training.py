@@ -185,8 +185,8 @@ class Trainer:
         return images, intention, (command / self.scale).clamp(-1, 1)
 
     def epoch_windows(self, epoch: int) -> list[tuple[int, int]]:
-        """This rank's windows for the epoch: a fresh balanced draw, the same on every rank, then sharded."""
-        rng = np.random.default_rng([self.train_cfg['seed'], epoch])
+        """This rank's windows: a balanced draw per epoch and resume step (a resumed part-epoch sees new ones)."""
+        rng = np.random.default_rng([self.train_cfg['seed'], epoch, self.global_step])
         length = self.train_cfg['sequence_length']
         windows = windows_of(self.train_segments, length, rng)
         balance = self.train_cfg['balance']

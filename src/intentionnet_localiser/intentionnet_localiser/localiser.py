@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections import deque
 from dataclasses import dataclass, field
 
 from intentionnet_common.geometry import Pose2D, wrap_angle
@@ -56,6 +57,7 @@ class LocaliserConfig:
     innovation_slack_m: float = 2.0
     gps_reconcile_count: int = 10
     odometry_reset_slack_m: float = 0.5
+    anchor_history_s: float = 5.0     # how far back a stamped anchor (initialpose) may refer
     denied_zones: tuple[DeniedZone, ...] = ()
 
 
@@ -78,10 +80,13 @@ class ExitCrossing:
     x: float
     y: float
     yaw: float | None
+    from_layer: str | None = None    # the pose the planner saw when it called the crossing ...
+    from_pose: Pose2D | None = None  # ... so the motion since then is carried into the new layer
 
 
 def parse_exit_crossed(text: str) -> ExitCrossing:
-    """Read `{"exit": id, "layer": new_layer, "x": .., "y": .., "yaw": ..}` (exit and yaw may be null)."""
+    """Read `{"exit": id, "layer": new_layer, "x", "y", "yaw", "from": {"layer", "x", "y", "yaw"}}` (exit, yaw
+    and from may be null or absent)."""
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
@@ -101,7 +106,23 @@ def parse_exit_crossed(text: str) -> ExitCrossing:
     if not all(math.isfinite(v) for v in (x, y, yaw if yaw is not None else 0.0)):
         raise ValueError(f'plan/exit_crossed: x, y, yaw must be finite in {text[:80]!r}')
     exit_id = None if data['exit'] is None else str(data['exit'])
-    return ExitCrossing(exit_id, data['layer'], x, y, yaw)
+    from_layer, from_pose = _parse_from(data.get('from'), text)
+    return ExitCrossing(exit_id, data['layer'], x, y, yaw, from_layer, from_pose)
+
+
+def _parse_from(data, text: str) -> tuple[str | None, Pose2D | None]:
+    """The optional `"from": {"layer", "x", "y", "yaw"}` of a crossing message."""
+    if data is None:
+        return None, None
+    if not isinstance(data, dict) or not isinstance(data.get('layer'), str) or not data['layer']:
+        raise ValueError(f'plan/exit_crossed: "from" must be an object with a non-empty "layer" in {text[:80]!r}')
+    try:
+        pose = Pose2D(float(data['x']), float(data['y']), float(data['yaw']))
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ValueError(f'plan/exit_crossed: "from" needs numbers x, y, yaw in {text[:80]!r}') from exc
+    if not all(math.isfinite(v) for v in (pose.x, pose.y, pose.yaw)):
+        raise ValueError(f'plan/exit_crossed: "from" x, y, yaw must be finite in {text[:80]!r}')
+    return data['layer'], pose
 
 
 @dataclass
@@ -123,6 +144,7 @@ class _PendingAnchor:
     layer: str
     pose: Pose2D
     std_m: float
+    stamp: float | None = None   # the pose holds at this odometry time (None: now)
 
 
 @dataclass
@@ -148,6 +170,7 @@ class Localiser:
         self._odom_to_layer: Pose2D | None = None
         self._odom: Pose2D | None = None
         self._odom_stamp = -math.inf
+        self._history: deque[tuple[float, Pose2D]] = deque()  # recent odometry, for stamped anchors
         self._fix_stamp = -math.inf
         self._last_good_fix_stamp = -math.inf
         self._good_streak = 0
@@ -169,21 +192,31 @@ class Localiser:
         return None if self._odom_to_layer is None else self._odom_to_layer.yaw
 
     # -- inputs -----------------------------------------------------------------------------
-    def anchor(self, layer: str, pose: Pose2D, std_m: float, exit_id: str | None = None) -> None:
-        """Place the robot at `pose` in `layer` (initial pose or an Exit); before any odometry it waits for one."""
+    def anchor(self, layer: str, pose: Pose2D, std_m: float, exit_id: str | None = None,
+               stamp: float | None = None) -> None:
+        """Place the robot at `pose` in `layer` (initial pose or an Exit), as of odometry time `stamp` (None: now).
+
+        The motion since `stamp` is composed on; an anchor from the future, or before any odometry, waits for it."""
         if not layer:
             raise ValueError('anchor: the layer must be a non-empty string')
-        self._pending = _PendingAnchor(layer, pose, std_m)
+        self._pending = _PendingAnchor(layer, pose, std_m, stamp)
         self.anchor_exit = exit_id
-        if self._odom is not None:
-            self._apply_pending()
+        self._apply_pending_if_due()
 
     def cross_exit(self, crossing: ExitCrossing) -> None:
-        """Re-anchor at the Exit in the new layer; without a yaw keep the current heading."""
+        """Re-anchor at the Exit in the new layer; without a yaw keep the current heading.
+
+        With the planner's `from` pose, the motion since it called the crossing is composed on: the message
+        arrives a few odometry steps late, and a robot turning meanwhile would otherwise get a stale heading."""
         current = self.pose
-        yaw = crossing.yaw if crossing.yaw is not None else (current.yaw if current else 0.0)
+        late = current is not None and crossing.from_pose is not None and crossing.from_layer == self.layer
+        seen = crossing.from_pose if late else current
+        yaw = crossing.yaw if crossing.yaw is not None else (seen.yaw if seen else 0.0)
+        target = Pose2D(crossing.x, crossing.y, yaw)
+        if late:
+            target = target.compose(crossing.from_pose.between(current))
         std = self.position_std_m if math.isfinite(self.position_std_m) else 1.0
-        self.anchor(crossing.layer, Pose2D(crossing.x, crossing.y, yaw), std, crossing.exit_id)
+        self.anchor(crossing.layer, target, std, crossing.exit_id)
 
     def update_odometry(self, stamp: float, odom: Pose2D) -> bool:
         """One odometry pose (in its own `odom` frame); returns False when it was dropped."""
@@ -195,18 +228,22 @@ class Localiser:
             return False
         previous, previous_stamp = self._odom, self._odom_stamp
         self._odom, self._odom_stamp = odom, stamp
-        if previous is None:
-            self._apply_pending()
-            return True
-        step = math.hypot(odom.x - previous.x, odom.y - previous.y)
-        if self._odom_to_layer is not None and step > self._max_step(stamp - previous_stamp):
+        self._remember_odometry(stamp, odom)
+        if previous is not None:
+            self._integrate(previous, stamp - previous_stamp)
+        self._apply_pending_if_due()
+        return True
+
+    def _integrate(self, previous: Pose2D, dt: float) -> None:
+        """Grow the uncertainty with the distance walked, or absorb an odometry reset."""
+        step = math.hypot(self._odom.x - previous.x, self._odom.y - previous.y)
+        if self._odom_to_layer is not None and step > self._max_step(dt):
             self._absorb_odometry_reset(previous)
-            return True
+            return
         self.distance_since_anchor_m += step
         self.position_std_m += self.config.odom_drift_fraction * step
         self.heading_std_rad += self.config.yaw_drift_rad_per_m * step
-        self._check_gps_timeout(stamp)
-        return True
+        self._check_gps_timeout(self._odom_stamp)
 
     def update_gps(self, fix: GpsFix) -> str | None:
         """One fix; returns its quality, or None when it was dropped (NaN, out of order)."""
@@ -257,13 +294,37 @@ class Localiser:
         pose = self._odom_to_layer.compose(previous)
         self._odom_to_layer = pose.compose(self._odom.inverse())
         self.heading.reset()
+        self._history.clear()  # older odometry lives in the frame the source left
+        self._remember_odometry(self._odom_stamp, self._odom)
+
+    def _remember_odometry(self, stamp: float, odom: Pose2D) -> None:
+        """Keep `anchor_history_s` of odometry so a stamped anchor finds the odometry of its time."""
+        self._history.append((stamp, odom))
+        while self._history[0][0] < stamp - self.config.anchor_history_s:
+            self._history.popleft()
+
+    def _odometry_at(self, stamp: float | None) -> Pose2D:
+        """The odometry at `stamp` (the latest at or before it; the oldest kept when it is older still)."""
+        if stamp is None or stamp < self._history[0][0] - self.config.anchor_history_s:
+            return self._odom  # no stamp, or one from another clock
+        earlier = [odom for t, odom in self._history if t <= stamp]
+        return earlier[-1] if earlier else self._history[0][1]
+
+    def _apply_pending_if_due(self) -> None:
+        """Apply the waiting anchor once odometry of its time has come."""
+        pending = self._pending
+        if pending is None or self._odom is None:
+            return
+        horizon = self._odom_stamp + self.config.anchor_history_s  # beyond it: another clock, take it as now
+        if pending.stamp is None or pending.stamp <= self._odom_stamp or pending.stamp > horizon:
+            self._apply_pending()
 
     def _apply_pending(self) -> None:
         """Make the waiting anchor the pose now: a fresh transform, sigmas, distance and GPS state."""
         pending, self._pending = self._pending, None
         if pending is None:
             return
-        self._odom_to_layer = pending.pose.compose(self._odom.inverse())
+        self._odom_to_layer = pending.pose.compose(self._odometry_at(pending.stamp).inverse())
         self.layer = pending.layer
         self.position_std_m = pending.std_m
         self.heading_std_rad = self.config.heading_std_rad

@@ -136,14 +136,16 @@ class LocaliserNode(Node):
         self.publish_mode()
 
     def on_initial_pose(self, msg: PoseWithCovarianceStamped) -> None:
-        """An operator (RViz) places the robot; the layer is the frame_id."""
+        """An operator (RViz) places the robot; the layer is the frame_id, the pose holds at the stamp."""
         if not msg.header.frame_id:
             self.get_logger().error('initialpose: frame_id must name the layer (`utm` or a local map id)')
             return
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
         variance = max(msg.pose.covariance[0], msg.pose.covariance[7])
         std = math.sqrt(variance) if variance > 0.0 else self.params['initial_std_m']
-        self.localiser.anchor(msg.header.frame_id, Pose2D(p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w)), std)
+        stamp = stamp_seconds(msg.header.stamp) or None  # an unstamped pose holds now
+        self.localiser.anchor(msg.header.frame_id, Pose2D(p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w)), std,
+                              stamp=stamp)
         self.get_logger().info(f'initial pose in {msg.header.frame_id}: ({p.x:.2f}, {p.y:.2f})')
         self.publish_mode()
 

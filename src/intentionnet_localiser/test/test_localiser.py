@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 
 import pytest
@@ -207,6 +208,62 @@ def test_an_exit_without_a_yaw_keeps_the_heading():
     assert close(localiser.pose, Pose2D(1.0, 2.0, 2.0)) and localiser.layer == 'lab_l2'
 
 
+def test_a_late_exit_message_carries_the_motion_since_the_planner_called_it():
+    localiser = Localiser()
+    localiser.update_odometry(1.0, Pose2D(0.0, 0.0, 0.0))
+    localiser.anchor('lab_l1', Pose2D(68.0, 19.5, 0.5), std_m=0.5)
+    seen = localiser.pose                                    # the planner calls the crossing here ...
+    localiser.update_odometry(1.1, Pose2D(0.1, 0.0, -0.3))   # ... and the robot turns before it arrives
+    message = json.dumps({'exit': 'lib_linkway', 'layer': 'lib_l1', 'x': 0.3, 'y': 19.5, 'yaw': seen.yaw,
+                          'from': {'layer': 'lab_l1', 'x': seen.x, 'y': seen.y, 'yaw': seen.yaw}})
+    localiser.cross_exit(parse_exit_crossed(message))
+    expected = Pose2D(0.3, 19.5, 0.5).compose(Pose2D(0.1, 0.0, -0.3))
+    assert localiser.layer == 'lib_l1' and close(localiser.pose, expected)
+    localiser.update_odometry(1.2, Pose2D(1.1, 0.0, -0.3))
+    assert localiser.pose.yaw == pytest.approx(0.2)          # the heading, not the stale one of the message
+
+
+def test_an_exit_message_from_another_layer_is_taken_as_it_stands():
+    localiser = Localiser()
+    localiser.update_odometry(1.0, Pose2D(0.0, 0.0, 0.0))
+    localiser.anchor('lab_l2', Pose2D(5.0, 19.5, 1.0), std_m=0.5)
+    localiser.cross_exit(parse_exit_crossed('{"exit": "s", "layer": "lab_l1", "x": 5, "y": 19.5, "yaw": 1.0, '
+                                            '"from": {"layer": "utm", "x": 0, "y": 0, "yaw": 0}}'))
+    assert close(localiser.pose, Pose2D(5.0, 19.5, 1.0))
+
+
+def stamped_walk() -> Localiser:
+    """Odometry at 10 Hz walking east at 1 m/s from (0, 0), anchored at the start."""
+    localiser = Localiser()
+    localiser.update_odometry(1.0, Pose2D(0.0, 0.0, 0.0))
+    localiser.anchor('lab_l1', Pose2D(0.0, 0.0, 0.0), std_m=0.5)
+    for k in range(1, 11):
+        localiser.update_odometry(1.0 + 0.1 * k, Pose2D(0.1 * k, 0.0, 0.0))
+    return localiser
+
+
+def test_a_stamped_anchor_carries_the_motion_since_its_stamp():
+    localiser = stamped_walk()
+    localiser.anchor('lab_l1', Pose2D(10.0, 5.0, math.pi / 2), std_m=0.5, stamp=1.5)  # at odometry x = 0.5
+    assert close(localiser.pose, Pose2D(10.0, 5.5, math.pi / 2))
+
+
+def test_an_anchor_stamped_ahead_waits_for_its_odometry_even_across_a_jump():
+    localiser = stamped_walk()
+    localiser.anchor('lab_l1', Pose2D(20.0, 0.0, 0.0), std_m=0.5, stamp=2.1)
+    assert localiser.pose.x == pytest.approx(1.0)            # not yet
+    localiser.update_odometry(2.1, Pose2D(14.0, 0.0, 0.0))   # a teleport the odometry saw: taken as a reset ...
+    assert close(localiser.pose, Pose2D(20.0, 0.0, 0.0))     # ... and the anchor of that moment wins
+    localiser.update_odometry(2.2, Pose2D(14.1, 0.0, 0.0))
+    assert localiser.pose.x == pytest.approx(20.1)
+
+
+def test_an_anchor_stamped_by_another_clock_holds_now():
+    localiser = stamped_walk()
+    localiser.anchor('lab_l1', Pose2D(3.0, 3.0, 0.0), std_m=0.5, stamp=1.7e9)  # wall time against sim time
+    assert close(localiser.pose, Pose2D(3.0, 3.0, 0.0))
+
+
 def test_gps_is_not_used_inside_a_denied_zone_beside_a_building():
     zone = DeniedZone(*utm(15.0, 0.0), 10.0)
     localiser = Localiser(LocaliserConfig(denied_zones=(zone,)))
@@ -270,6 +327,8 @@ def test_an_exit_message_as_the_planner_writes_it_is_read():
     ('{"exit": "a", "layer": "", "x": 1, "y": 2}', 'non-empty'),
     ('{"exit": "a", "layer": "utm", "x": "east", "y": 2}', 'numbers'),
     ('{"exit": "a", "layer": "utm", "x": NaN, "y": 2}', 'finite'),
+    ('{"exit": "a", "layer": "utm", "x": 1, "y": 2, "from": {"x": 1, "y": 2, "yaw": 0}}', 'non-empty "layer"'),
+    ('{"exit": "a", "layer": "utm", "x": 1, "y": 2, "from": {"layer": "m", "x": 1, "y": 2}}', 'needs numbers'),
 ])
 def test_bad_exit_messages_are_refused_with_the_reason(text, problem):
     with pytest.raises(ValueError, match=problem):

@@ -55,7 +55,7 @@ def test_leaving_the_route_asks_for_a_replan_that_starts_where_the_robot_is(site
 
 def test_walking_the_route_crosses_exits_in_order_and_learns_the_exit_to_exit_distance(site, tmp_path):
     copy = tmp_path / 'demo'
-    shutil.copytree(DEMO, copy)
+    shutil.copytree(DEMO, copy, ignore=shutil.ignore_patterns('edge_weights.yaml'))  # this checkout's walks stay out
     site = load_site(copy)
     session = PlannerSession(site, PlannerConfig(), learn_edge_weights=True)
     session.update_pose('lab_l2', Pose2D(20.0, 19.5, math.pi))

@@ -99,6 +99,7 @@ def test_planner_answers_a_goal_with_intentions_and_announces_exit_crossings():
             assert crossing['exit'] == 'lab_l1_stairs_w' and crossing['layer'] == 'lab_l1'
             assert abs(crossing['x'] - 5.0) < 0.5 and abs(crossing['y'] - 19.5) < 0.5
             assert abs(abs(crossing['yaw']) - np.pi) < 0.1  # same heading: both floors share the Lab's frame
+            assert crossing['from']['layer'] == 'lab_l2' and crossing['from']['x'] < 5.0 + 1.5  # the pose it came from
             assert 'forward' in probe.words and 'left' not in probe.words
             probe.walk('lab_l1', (5.0, 19.5), (24.0, 19.5))
             wait_for(lambda: probe.words and probe.words[-1] == 'left', 5.0, 'the left turn ahead', poll=probe.spin)

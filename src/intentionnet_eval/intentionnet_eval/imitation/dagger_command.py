@@ -33,6 +33,9 @@ def register(subparsers) -> None:
     parser.add_argument('--out', type=Path, required=True, help='run folder (rounds, datasets, checkpoints, log)')
     parser.add_argument('--checkpoint', type=Path, default=None,
                         help='start from this checkpoint instead of training round 0 (a run folder last.pt)')
+    parser.add_argument('--first-round', type=int, default=0, metavar='K',
+                        help='number of the first round, to go on with an earlier run: round K only evaluates '
+                             '--checkpoint, and later rounds use their own worlds, seeds and expert shares')
     parser.add_argument('--rounds', type=int, default=None, help='DAgger rounds after round 0 (default: config)')
     parser.add_argument('--episodes-per-round', type=int, default=None, help='default from the config')
     parser.add_argument('--worlds', default=None, help='worlds the policy drives to collect data (default: config)')
@@ -66,6 +69,9 @@ def run(args) -> int:
             'workers': args.workers or config['generate']['workers'],
         }
         bags = demonstration_bags(args.data)
+        if args.first_round < 0 or (args.first_round and args.checkpoint is None):
+            raise DaggerError('--first-round K needs K >= 0, and K > 0 needs the --checkpoint of round K')
+        plan['first_round'] = args.first_round
         if any(source.heldout for source in plan['worlds']):
             raise WorldError('DAgger may not drive held-out worlds (they stay unseen for evaluation)')
         log = run_dagger(config, plan, bags, args.out, args.checkpoint, progress=not args.no_progress)
@@ -101,18 +107,18 @@ def run_dagger(config: dict[str, Any], plan: dict[str, Any], bags: list[Path], o
     log: dict[str, Any] = {'rounds': [], 'demonstration_bags': len(bags)}
     all_bags = list(bags)
     previous = checkpoint
-    for round_index in range(plan['rounds'] + 1):
+    first = plan.get('first_round', 0)
+    for round_index in range(first, first + plan['rounds'] + 1):
         folder = out_dir / f'round_{round_index}'
         started = time.monotonic()
         entry: dict[str, Any] = {'round': round_index}
-        if round_index > 0:
+        if round_index > first:
             beta = float(shares[min(round_index - 1, len(shares) - 1)]) if shares else 0.0
             collected = collect(config, plan, previous, folder / 'bags', beta, round_index, progress)
             all_bags.extend(sorted(p for p in (folder / 'bags').iterdir() if (p / 'metadata.yaml').is_file()))
             entry.update(expert_share=beta, collected=collected)
-        if round_index > 0 or checkpoint is None:
-            previous, training = retrain(config, plan, all_bags, folder, previous if round_index else None,
-                                         progress)
+        if round_index > first or checkpoint is None:
+            previous, training = retrain(config, plan, all_bags, folder, previous, progress)
             entry['training'] = training
         evaluation = evaluate({f'round_{round_index}': str(previous)}, plan['eval_worlds'], plan['eval_episodes'],
                               config, config['evaluate']['seed'], plan['workers'],

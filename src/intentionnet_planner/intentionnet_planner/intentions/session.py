@@ -101,7 +101,8 @@ class PlannerSession:
         return PoseUpdate(self.state, crossing, self.state.off_route)
 
     def crossing_message(self, old_layer: str, pose: Pose2D) -> dict:
-        """{"exit", "layer", "x", "y", "yaw"}: the robot's pose in the layer it just entered, at the Exit."""
+        """{"exit", "layer", "x", "y", "yaw", "from"}: the robot's pose at the Exit in the layer it just entered,
+        and the pose it was called from (so the localiser can carry the motion since)."""
         leg = self.tracker.leg
         x, y = (float(v) for v in leg.control[0])
         old_frame, new_frame = self._frame_in_utm(old_layer), self._frame_in_utm(leg.layer)
@@ -109,7 +110,9 @@ class PlannerSession:
             yaw = wrap_angle(pose.yaw + old_frame.yaw - new_frame.yaw)
         else:
             yaw = self.tracker.exit_heading()
-        return {'exit': leg.entry_exit, 'layer': leg.layer, 'x': round(x, 3), 'y': round(y, 3), 'yaw': round(yaw, 4)}
+        seen = {'layer': old_layer, 'x': round(pose.x, 3), 'y': round(pose.y, 3), 'yaw': round(pose.yaw, 4)}
+        return {'exit': leg.entry_exit, 'layer': leg.layer, 'x': round(x, 3), 'y': round(y, 3), 'yaw': round(yaw, 4),
+                'from': seen}
 
     def _learn_from_leg(self, index: int) -> None:
         """An Exit-to-Exit leg on one floor plan just walked: fold its odometry length into that intra-map edge."""

@@ -83,6 +83,13 @@ def test_doors_switch_to_the_outdoor_layer_and_gps_works_outside(sim, site):
     assert sim.ground_truth()[1].y > 2.0  # 5 m walked from 3 m outside the door
 
 
+def test_a_robot_set_down_in_a_doorway_walks_out_through_it(sim):
+    sim.reset('lib_l1', Pose2D(30.0, 5.0, 0.0))
+    sim.teleport('lib_l1', Pose2D(35.0, 1.2, -math.pi / 2))  # an intervention puts it back on the route, at the door
+    changes = [info.layer_change for info in (sim.step(0.5, 0.0) for _ in range(20)) if info.layer_change]
+    assert changes == [('lib_l1', 'utm')]
+
+
 def test_a_site_that_cannot_be_built_fails_clearly():
     plan = make_floor_plan('solid')
     plan.free[:] = False

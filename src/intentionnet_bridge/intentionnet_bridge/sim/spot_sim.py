@@ -102,7 +102,9 @@ class SpotSim:
             raise WorldError(f'{what}: pose ({pose.x:.2f}, {pose.y:.2f}, {pose.yaw:.2f}) on layer "{layer}" '
                              f'collides with {contact}')
         self.layer, self.pose = layer, Pose2D(pose.x, pose.y, wrap_angle(pose.yaw))
-        self._latched_exit = self._exit_at(layer, pose)
+        here = self._exit_at(layer, pose)
+        # a start at an Exit stays on its layer; an intervention set down in a door's disc walks through it
+        self._latched_exit = here if what == 'reset' or here in self.world.portals else None
 
     # -- stepping -------------------------------------------------------------------------------
     def step(self, linear: float, angular: float, lateral: float = 0.0) -> StepInfo:

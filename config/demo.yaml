@@ -29,5 +29,8 @@ controllers:
 real_time_factor: 1.0
 goal_tolerance_m: 2.0
 stuck_time_s: 5.0               # the paper's rule: stuck this long, or a collision, is an intervention
+lost_time_s: 30.0               # and, as an operator would, looping this long without 2 m of progress
+lost_progress_m: 2.0            # along the route (then the robot is led lost_resume_ahead_m on)
+lost_resume_ahead_m: 5.0
 min_average_speed_mps: 0.2      # timeout = route length / this + margin, in simulated time
 timeout_margin_s: 60.0

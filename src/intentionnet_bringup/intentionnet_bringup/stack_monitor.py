@@ -18,8 +18,8 @@ from intentionnet_common.messages import stamp_seconds
 from intentionnet_common.status import status_values
 from intentionnet_eval.intervention import InterventionMonitor, InterventionPolicy
 
-LANDED_JUMP_M = 0.5     # a true pose this far from the last one is the robot landing after an intervention
-CARRY_TIMEOUT_S = 2.0   # no landing within this (a short move): the odometry took it as walked
+LANDED_JUMP_M = 0.5     # an odometry step this long after an intervention is the robot landing
+CARRY_TIMEOUT_S = 2.0   # no such step within this (a short move): the odometry took it as walked
 
 
 @dataclass
@@ -41,18 +41,9 @@ class Progress:
                 f'interventions {interventions}')
 
 
-@dataclass
-class Carried:
-    """An intervention under way: where the robot and the localiser's belief stood when it was moved."""
-
-    layer: str
-    truth: Pose2D
-    estimate: Pose2D
-    deadline_s: float
-
-    def estimate_after(self, landed: Pose2D) -> Pose2D:
-        """The belief moved as the robot was: its error stays what it was, as if walked with perfect odometry."""
-        return self.estimate.compose(self.truth.between(landed))
+def belief_after_move(estimate: Pose2D, odom_before: Pose2D, odom_after: Pose2D) -> Pose2D:
+    """The belief moved as the odometry says the robot was: as if walked, so the localiser's error stays."""
+    return estimate.compose(odom_before.between(odom_after))
 
 
 class StackMonitor:
@@ -67,14 +58,15 @@ class StackMonitor:
         self.monitors: dict[str, InterventionMonitor] = {}
         self.started = time.monotonic()
         self._collisions_seen = 0
-        self._truth: tuple[str, Pose2D] | None = None
         self._estimate: tuple[str, Pose2D] | None = None
         self._position_std_m = 1.0
-        self._carried: Carried | None = None
+        self._odom: Pose2D | None = None
+        self._carry_until_s: float | None = None   # an intervention was sent: its odometry jump is still to come
         self.teleport_pub = node.create_publisher(PoseStamped, 'sim/teleport', 10)
         self.initial_pose_pub = node.create_publisher(PoseWithCovarianceStamped, 'initialpose', 10)
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         node.create_subscription(Odometry, 'sim/ground_truth', self.on_truth, 50)
+        node.create_subscription(Odometry, 'odom', self.on_odometry, 50)
         node.create_subscription(PoseStamped, 'localisation/pose', self.on_estimate, 50)
         node.create_subscription(Twist, 'cmd_vel', self.on_command, 50)
         node.create_subscription(String, 'intention/dlm', self.on_intention, 10)
@@ -91,8 +83,6 @@ class StackMonitor:
         pose = Pose2D(p.position.x, p.position.y, yaw_from_quaternion(
             p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w))
         self.log.add_truth(t, layer, pose.x, pose.y)
-        self._follow_intervention(msg, layer, pose)
-        self._truth = (layer, pose)
         self.progress.sim_time_s = t
         self.progress.speed_mps = abs(msg.twist.twist.linear.x)
         collided = self.progress.collisions > self._collisions_seen
@@ -105,33 +95,35 @@ class StackMonitor:
         reset = monitor.update(t, pose, collided)
         if reset is not None:
             self.log.interventions.append((t, layer, pose.x, pose.y))
-            if self._estimate is not None and self._estimate[0] == layer:
-                self._carried = Carried(layer, pose, self._estimate[1], t + CARRY_TIMEOUT_S)
+            self._carry_until_s = t + CARRY_TIMEOUT_S
             self.teleport(layer, reset)
 
-    def _follow_intervention(self, msg: Odometry, layer: str, pose: Pose2D) -> None:
-        """Once the robot has landed, tell the localiser where its belief would be had the robot been walked.
+    def on_odometry(self, msg: Odometry) -> None:
+        """After an intervention, tell the localiser to take the odometry's jump as walked.
 
-        The odometry sees the move, but a jump that long reads as an odometry reset, which keeps the pose."""
-        carried = self._carried
-        if carried is None or self._truth is None:
+        The simulated odometry sees the move, but a jump that long reads to the localiser as an odometry reset,
+        which keeps the pose where it was (and its heading, though the robot was turned)."""
+        p = msg.pose.pose
+        pose = Pose2D(p.position.x, p.position.y, yaw_from_quaternion(
+            p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w))
+        before, self._odom = self._odom, pose
+        if self._carry_until_s is None or before is None:
             return
-        t = stamp_seconds(msg.header.stamp)
-        previous_layer, previous = self._truth
-        landed = layer == carried.layer == previous_layer and math.dist((pose.x, pose.y),
-                                                                         (previous.x, previous.y)) > LANDED_JUMP_M
-        if not landed and t < carried.deadline_s:
-            return
-        self._carried = None
-        if landed:
-            belief = carried.estimate_after(pose)
-            out = PoseWithCovarianceStamped()
-            out.header.frame_id, out.header.stamp = layer, msg.header.stamp  # holds at the landing's odometry
-            out.pose.pose.position.x, out.pose.pose.position.y = belief.x, belief.y
-            (out.pose.pose.orientation.x, out.pose.pose.orientation.y,
-             out.pose.pose.orientation.z, out.pose.pose.orientation.w) = quaternion_from_yaw(belief.yaw)
-            out.pose.covariance[0] = out.pose.covariance[7] = self._position_std_m ** 2
-            self.initial_pose_pub.publish(out)
+        if stamp_seconds(msg.header.stamp) > self._carry_until_s:
+            self._carry_until_s = None  # a short move: the odometry took it as walked
+        elif math.dist((pose.x, pose.y), (before.x, before.y)) > LANDED_JUMP_M and self._estimate is not None:
+            self._carry_until_s = None
+            self._send_belief(msg, belief_after_move(self._estimate[1], before, pose))
+
+    def _send_belief(self, odometry: Odometry, belief: Pose2D) -> None:
+        """`initialpose` in the estimate's layer, holding at the jump's odometry stamp, with the current sigma."""
+        out = PoseWithCovarianceStamped()
+        out.header.frame_id, out.header.stamp = self._estimate[0], odometry.header.stamp
+        out.pose.pose.position.x, out.pose.pose.position.y = belief.x, belief.y
+        (out.pose.pose.orientation.x, out.pose.pose.orientation.y,
+         out.pose.pose.orientation.z, out.pose.pose.orientation.w) = quaternion_from_yaw(belief.yaw)
+        out.pose.covariance[0] = out.pose.covariance[7] = self._position_std_m ** 2
+        self.initial_pose_pub.publish(out)
 
     def teleport(self, layer: str, pose: Pose2D) -> None:
         """Move the robot back onto the route (the paper's human intervention)."""

@@ -11,12 +11,16 @@ from intentionnet_common.geometry import Pose2D
 
 @dataclass(frozen=True)
 class InterventionPolicy:
-    """The paper's rule: intervene on a collision, or after `stuck_time_s` without progress."""
+    """The paper's rule: intervene on a collision, or after `stuck_time_s` without moving; optionally also when the
+    robot loops, `lost_time_s` without `lost_progress_m` of progress along the path, and is then led on further."""
 
     stuck_time_s: float = 5.0
     stuck_radius_m: float = 0.3
     resume_ahead_m: float = 0.5
     progress_window_m: float = 15.0
+    lost_time_s: float = 0.0          # 0: moving without progress is never an intervention
+    lost_progress_m: float = 2.0
+    lost_resume_ahead_m: float = 5.0
 
 
 class InterventionMonitor:
@@ -32,6 +36,7 @@ class InterventionMonitor:
         self.count = 0
         self._anchor: tuple[float, np.ndarray] | None = None
         self._progress = 0.0
+        self._progress_mark: tuple[float, float] | None = None   # (time, progress) when progress last grew enough
 
     def update(self, time_s: float, pose: Pose2D, collided: bool) -> Pose2D | None:
         """Return the reset pose when an intervention is due, else None."""
@@ -40,15 +45,25 @@ class InterventionMonitor:
         if self._anchor is None or np.linalg.norm(here - self._anchor[1]) > self.policy.stuck_radius_m:
             self._anchor = (time_s, here)
         stuck = time_s - self._anchor[0] >= self.policy.stuck_time_s
-        if not (collided or stuck):
+        lost = self._lost(time_s)
+        if not (collided or stuck or lost):
             return None
         self.count += 1
-        self._anchor = None
-        return self.reset_pose(here)
+        self._anchor = self._progress_mark = None
+        return self.reset_pose(here, self.policy.lost_resume_ahead_m if lost else self.policy.resume_ahead_m)
 
-    def reset_pose(self, here: np.ndarray) -> Pose2D:
+    def _lost(self, time_s: float) -> bool:
+        """Moving but not getting on along the path (circling, wandering) for `lost_time_s`."""
+        if self.policy.lost_time_s <= 0.0:
+            return False
+        if self._progress_mark is None or self._progress > self._progress_mark[1] + self.policy.lost_progress_m:
+            self._progress_mark = (time_s, self._progress)
+        return time_s - self._progress_mark[0] >= self.policy.lost_time_s
+
+    def reset_pose(self, here: np.ndarray, ahead_m: float | None = None) -> Pose2D:
         """The nearest point of the planned path (a little ahead of the progress made), facing along it."""
-        s = min(self.nearest_arclength(here) + self.policy.resume_ahead_m, self._cumulative[-1])
+        ahead = self.policy.resume_ahead_m if ahead_m is None else ahead_m
+        s = min(self.nearest_arclength(here) + ahead, self._cumulative[-1])
         self._progress = s
         index = int(np.clip(np.searchsorted(self._cumulative, s) - 1, 0, len(self.path) - 2))
         start, end = self.path[index], self.path[index + 1]

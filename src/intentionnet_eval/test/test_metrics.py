@@ -63,3 +63,22 @@ def test_a_later_stretch_passing_close_by_does_not_capture_the_reset():
         monitor.update(0.1 * k, Pose2D(0.25 * k, 0.0, 0.0), collided=False)
     reset = monitor.update(2.0, Pose2D(5.0, 0.9, 0.0), collided=True)
     assert reset.y == pytest.approx(0.0) and reset.x == pytest.approx(5.5)
+
+
+def circle(t: float) -> Pose2D:
+    """A robot looping (radius 3 m, 0.5 m/s) beside the start of a path along x."""
+    angle = 0.5 * t / 3.0
+    return Pose2D(3.0 + 3.0 * np.cos(angle), 3.0 + 3.0 * np.sin(angle), angle + np.pi / 2)
+
+
+def test_looping_without_progress_is_an_intervention_only_when_asked_and_leads_the_robot_on():
+    path = np.array([[0.0, 0.0], [50.0, 0.0]])
+    patient = InterventionMonitor(path)
+    assert all(patient.update(0.1 * k, circle(0.1 * k), False) is None for k in range(600))
+    policy = InterventionPolicy(lost_time_s=30.0, lost_progress_m=2.0, lost_resume_ahead_m=5.0)
+    watchful = InterventionMonitor(path, policy)
+    resets = [(k, r) for k in range(600) if (r := watchful.update(0.1 * k, circle(0.1 * k), False)) is not None]
+    assert resets, 'a robot looping for a minute was never helped'
+    first_k, reset = resets[0]
+    assert 30.0 <= 0.1 * first_k <= 32.0
+    assert reset.y == pytest.approx(0.0) and reset.x >= 5.0 and reset.yaw == pytest.approx(0.0)

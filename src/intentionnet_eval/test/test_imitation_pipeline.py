@@ -105,3 +105,32 @@ def test_a_dagger_round_runs_end_to_end(demonstrations, config, tmp_path):
         assert row['episodes'] == 1 and 0.0 <= row['success_rate'] <= 1.0
     assert (tmp_path / 'run' / 'best_closed_loop.pt').is_file()
     assert json.loads((tmp_path / 'run' / 'dagger.json').read_text())['best_round'] == log['best_round']
+
+
+def test_dagger_goes_on_from_an_earlier_run_with_its_own_round_numbers(demonstrations, config, tmp_path):
+    out, _ = demonstrations
+    plan = {'rounds': 0, 'episodes': 1, 'worlds': parse_world_spec('corridors:1@7'),
+            'eval_worlds': parse_world_spec('corridors:1@9'), 'eval_episodes': 1, 'epochs': 1,
+            'epochs_per_round': 1, 'max_minutes': None, 'seed': 0, 'workers': 1}
+    bags = sorted(p for p in out.iterdir() if (p / 'metadata.yaml').is_file())
+    first = run_dagger(config[1], plan, bags, tmp_path / 'first', None, progress=False)
+    checkpoint = Path(first['rounds'][0]['checkpoint'])
+    later = run_dagger(config[1], {**plan, 'rounds': 1, 'first_round': 2}, bags, tmp_path / 'later', checkpoint,
+                       progress=False)
+    assert [entry['round'] for entry in later['rounds']] == [2, 3]
+    evaluated, trained = later['rounds']
+    assert 'training' not in evaluated and evaluated['checkpoint'] == str(checkpoint)
+    shares = config[1]['dagger']['expert_share']
+    assert trained['expert_share'] == shares[min(2, len(shares) - 1)]   # round 3's share, not round 1's
+    assert (tmp_path / 'later' / 'round_3' / 'train' / 'last.pt').is_file()
+
+
+def test_the_classical_baselines_drive_the_same_evaluation_routes(config):
+    from intentionnet_eval.imitation.evaluate_command import evaluate
+
+    baselines = Path(__file__).resolve().parents[3] / 'config' / 'baselines.yaml'
+    report = evaluate({'expert': None, 'pid': ('pid', str(baselines))}, parse_world_spec('corridors:1@11'), 1,
+                      config[1], seed=5, workers=1, localisation='odometry', progress=False)
+    expert, pid = (report['episodes'][name][0] for name in ('expert', 'pid'))
+    assert expert['route_length_m'] == pid['route_length_m']   # the same route
+    assert pid['driver'] == 'baseline' and pid['reached_goal'], pid

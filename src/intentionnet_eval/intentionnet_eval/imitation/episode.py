@@ -19,8 +19,9 @@ from intentionnet_common.geometry import Pose2D
 from intentionnet_eval.imitation.expert import DartConfig, DartNoise, ExpertConfig, ExpertDriver
 from intentionnet_eval.imitation.routes import RoutePlan, RouteSampler
 from intentionnet_eval.imitation.worlds import World
+from intentionnet_eval.suites.drivers import BaselineDriver, Observation
 
-DRIVERS = ('expert', 'policy', 'mixture')
+DRIVERS = ('expert', 'policy', 'mixture', 'baseline')
 TELEPORT_GAP_S = 1.0       # recorded time skips this much at an intervention, so datasets split there
 FINISH_WINDOW_M = 3.0      # the goal counts only once the route is driven to within this of its end
 
@@ -164,13 +165,13 @@ class Episode:
             at_goal = at_goal or (math.hypot(pose.x - goal[0], pose.y - goal[1]) < s.goal_radius_m
                                   and expert.length_m - expert.progress_m < FINISH_WINDOW_M)
             label = (0.0, 0.0) if at_goal else expert.command(pose, dt)
-            needs_images = recorder is not None or (policy is not None and not use_expert)
+            needs_images = recorder is not None or (policy is not None and not use_expert and not _is_baseline(policy))
             images = self.sim.render() if needs_images else None
             lpe = self._lpe(estimate, past, route) if (s.record_lpe and needs_images) or _is_lpe(policy) else None
             if s.driver == 'mixture' and int(self.sim.time / s.expert_block_s) != int((self.sim.time - dt) /
                                                                                       s.expert_block_s):
                 use_expert = self.rng.random() < s.expert_share
-            executed = noise(*label, dt) if use_expert else policy.step(images, lpe if _is_lpe(policy) else word)
+            executed = noise(*label, dt) if use_expert else self._act(policy, images, lpe, word, estimate, route, dt)
             if recorder is not None:
                 odom_pose, odom_velocity = self.sim.odometry()
                 recorder.write_step(self.sim.time + clock_offset, images, word, label, odom_pose,
@@ -199,6 +200,17 @@ class Episode:
         return log.result(self.world.name, route, monitor.count, self.sim.time, time.monotonic() - wall_start,
                           reached=stop_left < s.stop_hold_s)
 
+    def _act(self, policy, images, lpe, word: str, estimate: Pose2D, route: RoutePlan, dt: float):
+        """The driving controller's command: a learned policy sees the cameras, a baseline the route and scan."""
+        if not _is_baseline(policy):
+            return policy.step(images, lpe if _is_lpe(policy) else word)
+        scan = None
+        if 'scan' in policy.needs:
+            reading = self.sim.scan()
+            scan = (reading.angle_min + reading.angle_increment * np.arange(len(reading.ranges)), reading.ranges)
+        return policy.act(Observation(self.sim.time, dt, self.world.name, estimate, word, route.polyline,
+                                      scan=scan))
+
     def _free_pose(self, layer: str, pose: Pose2D) -> Pose2D:
         """The intervention pose, nudged along the route until the body fits (tight doors, furniture)."""
         for heading_offset in (0.0, 0.3, -0.3, 0.6, -0.6):
@@ -219,6 +231,11 @@ class Episode:
 def _is_lpe(policy) -> bool:
     """Whether a policy is steered by LPE images rather than DLM words."""
     return policy is not None and getattr(policy, 'intention_kind', 'dlm') == 'lpe'
+
+
+def _is_baseline(policy) -> bool:
+    """Whether the controller is a classical path follower rather than a learned policy."""
+    return isinstance(policy, BaselineDriver)
 
 
 def _heading(polyline: np.ndarray, index: int, ahead_m: float = 1.0) -> float:

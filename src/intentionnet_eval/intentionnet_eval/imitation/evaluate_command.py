@@ -7,9 +7,11 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from intentionnet_eval.imitation.config import default_config_path
 from intentionnet_eval.imitation.generate_command import add_common_arguments, load_config, write_json
 
 EXPERT = 'expert'
+BASELINES = ('dwa', 'pid')
 
 
 def register(subparsers) -> None:
@@ -23,6 +25,11 @@ def register(subparsers) -> None:
                     'and mean jerk.')
     parser.add_argument('--checkpoint', action='append', default=[], type=Path, metavar='FILE',
                         help='a controller checkpoint (repeatable)')
+    parser.add_argument('--baseline', action='append', default=[], choices=BASELINES,
+                        help='also drive the same routes with a classical baseline following the route from the '
+                             'believed pose (repeatable)')
+    parser.add_argument('--baselines-config', type=Path, default=None,
+                        help='baseline parameters (default: config/baselines.yaml beside the imitation config)')
     parser.add_argument('--no-expert', action='store_true', help='do not run the expert on the same routes')
     parser.add_argument('--worlds', default=None, help='world spec (default from the config: heldout)')
     parser.add_argument('--episodes-per-world', type=int, default=None, help='routes per world (default: config)')
@@ -49,9 +56,15 @@ def run(args) -> int:
     if missing:
         print(f'evaluate-policy: checkpoint not found: {", ".join(missing)}', file=sys.stderr)
         return 2
-    controllers: dict[str, str | None] = {} if args.no_expert else {EXPERT: None}
+    controllers: dict[str, str | tuple[str, str] | None] = {} if args.no_expert else {EXPERT: None}
     controllers.update({path.stem if path.stem not in controllers else str(path): str(path)
                         for path in args.checkpoint})
+    if args.baseline:
+        baselines = args.baselines_config or Path(args.config or default_config_path()).with_name('baselines.yaml')
+        if not baselines.is_file():
+            print(f'evaluate-policy: baseline parameters not found: {baselines}', file=sys.stderr)
+            return 2
+        controllers.update({method: (method, str(baselines)) for method in dict.fromkeys(args.baseline)})
     if not controllers:
         print('evaluate-policy: nothing to evaluate (give --checkpoint or drop --no-expert)', file=sys.stderr)
         return 2
@@ -66,17 +79,22 @@ def run(args) -> int:
     return 0
 
 
-def evaluate(controllers: dict[str, str | None], sources, episodes_per_world: int, config: dict[str, Any],
-             seed: int, workers: int, localisation: str, progress: bool = True) -> dict[str, Any]:
-    """Run every controller on the same routes (route i of world w is drawn from (seed, index))."""
+def evaluate(controllers: dict[str, str | tuple[str, str] | None], sources, episodes_per_world: int,
+             config: dict[str, Any], seed: int, workers: int, localisation: str,
+             progress: bool = True) -> dict[str, Any]:
+    """Run every controller on the same routes (route i of world w is drawn from (seed, index)).
+
+    A controller is None (the expert), a checkpoint path, or (method, baselines YAML) for a classical baseline."""
     from intentionnet_eval.imitation.runner import Job, run_jobs
 
     report: dict[str, Any] = {'localisation': localisation, 'seed': seed, 'episodes_per_world': episodes_per_world,
                               'worlds': [s.name for s in sources], 'controllers': {}, 'episodes': {}}
-    for name, checkpoint in controllers.items():
+    for name, controller in controllers.items():
+        baseline = controller if isinstance(controller, tuple) else None
+        driver = 'expert' if controller is None else 'baseline' if baseline else 'policy'
         jobs = [Job(index=w * episodes_per_world + k, source=source, route_kind='eval', seed=seed, config=config,
-                    driver='expert' if checkpoint is None else 'policy', dart_scale=0.0,
-                    localisation=localisation, policy_path=checkpoint, fixed_appearance=True)
+                    driver=driver, dart_scale=0.0, localisation=localisation,
+                    policy_path=None if baseline else controller, baseline=baseline, fixed_appearance=True)
                 for w, source in enumerate(sources) for k in range(episodes_per_world)]
         results = sorted(run_jobs(jobs, workers, f'evaluate {name}', progress), key=lambda r: r['index'])
         report['controllers'][name] = aggregate(results)

@@ -29,6 +29,7 @@ class Job:
     localisation: str = 'truth'
     out_dir: str | None = None
     policy_path: str | None = None
+    baseline: tuple[str, str] | None = None   # (method, baselines YAML): a classical controller drives
     fixed_appearance: bool = False   # evaluation: one look per world, so every controller sees the same
 
 
@@ -55,8 +56,18 @@ def _world_bundle(job: Job):
     return _cache['world'], _cache['sampler'], _cache['sim']
 
 
-def _policy(path: str | None):
-    """The policy of a checkpoint, loaded once per worker (reloaded when the file changes)."""
+def _policy(job: Job):
+    """The job's controller: a classical baseline, or the policy of a checkpoint, loaded once per worker
+    (reloaded when the file changes)."""
+    if job.baseline is not None:
+        if _cache.get('policy_key') != job.baseline:
+            from intentionnet_eval.baselines.config import load_baseline_config
+            from intentionnet_eval.suites.drivers import BaselineDriver
+
+            method, config_path = job.baseline
+            _cache.update(policy=BaselineDriver(method, load_baseline_config(config_path)), policy_key=job.baseline)
+        return _cache['policy']
+    path = job.policy_path
     if path is None:
         return None
     key = (path, os.stat(path).st_mtime_ns)
@@ -95,7 +106,7 @@ def run_job(job: Job) -> dict[str, Any]:
     if job.out_dir is not None:
         recorder = EpisodeRecorder(out_path(Path(job.out_dir), job.index, world.name), settings.record_lpe)
     try:
-        result = episode.run(route, _policy(job.policy_path), recorder)
+        result = episode.run(route, _policy(job), recorder)
     except BaseException:
         if recorder is not None:
             recorder.abort()

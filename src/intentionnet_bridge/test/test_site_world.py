@@ -90,6 +90,13 @@ def test_a_robot_set_down_in_a_doorway_walks_out_through_it(sim):
     assert changes == [('lib_l1', 'utm')]
 
 
+def test_walking_along_the_wall_past_a_door_stays_indoors(sim):
+    sim.reset('lib_l1', Pose2D(40.0, 1.4, math.pi))   # westwards along the south wall, through the door's disc
+    infos = [sim.step(0.8, 0.0) for _ in range(100)]
+    assert not any(info.layer_change for info in infos) and sim.ground_truth()[0] == 'lib_l1'
+    assert sim.ground_truth()[1].x < 33.0
+
+
 def test_a_site_that_cannot_be_built_fails_clearly():
     plan = make_floor_plan('solid')
     plan.free[:] = False

@@ -217,3 +217,11 @@ def _add_exits(world, site) -> None:
     for exit_id, exit_ in site.exits.items():
         if exit_.type == 'outdoors' and site.map_to_utm(exit_.map) is not None:
             world.layer_exits.append((exit_id, exit_.map, *exit_.position))
+            world.exit_outward[exit_id] = _outward_heading(site.local_maps[exit_.map].grid, *exit_.position)
+
+
+def _outward_heading(grid, x: float, y: float) -> float:
+    """The heading out of a floor plan through a door at (x, y): towards the map edge nearest to it."""
+    x0, y0 = float(grid.origin[0]), float(grid.origin[1])
+    gaps = {math.pi: x - x0, 0.0: x0 + grid.width_m - x, -math.pi / 2: y - y0, math.pi / 2: y0 + grid.height_m - y}
+    return min(gaps, key=gaps.get)

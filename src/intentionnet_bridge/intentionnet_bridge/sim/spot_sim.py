@@ -27,6 +27,7 @@ SIM_DEFAULTS: dict[str, Any] = {
     'scan': {'beams': 270, 'fov_deg': 270.0, 'range_min_m': 0.1, 'range_max_m': 12.0, 'height_m': 0.3},
     'portal_radius_m': 1.5,    # a robot nose-on to a linkway at a map edge stands ~1 m from its Exit
     'exit_radius_m': 1.0,
+    'door_alignment': 0.3,     # cos of the heading off a door's outward direction needed to go through it (~73 deg)
 }
 
 
@@ -173,12 +174,24 @@ class SpotSim:
         map_id = next(m for e, m, _, _ in self.world.layer_exits if e == exit_id)
         target = 'utm' if self.layer == map_id else map_id
         arrival = self._in_layer(target, self.pose, self.layer)
-        if self.collision_at(target, arrival) is not None:
-            self._latched_exit = None  # not through the door yet (e.g. still off the floor plan): retry next step
+        if not self._heading_through(exit_id, map_id, leaving=target == 'utm') or \
+                self.collision_at(target, arrival) is not None:
+            self._latched_exit = None  # not through the door yet (passing by it, or still off the floor plan)
             return None, None
         previous = self.layer
         self.pose, self.layer = arrival, target
         return None, (previous, target)
+
+    def _heading_through(self, exit_id: str, map_id: str, leaving: bool) -> bool:
+        """Whether the robot faces out of its floor plan through a door (leaving) or into it (entering); one
+        walking along the wall past a door stays where it is."""
+        outward = self.world.exit_outward.get(exit_id)
+        if outward is None:
+            return True
+        heading = self._in_layer(map_id, self.pose, self.layer).yaw
+        alignment = math.cos(heading - outward)
+        limit = self.config['door_alignment']
+        return alignment > limit if leaving else alignment < -limit
 
     def free_pose_near(self, layer: str, x: float, y: float, yaw: float) -> Pose2D:
         """The collision-free pose closest to (x, y) keeping the heading (rings of 0.1 m), else another heading."""

@@ -76,6 +76,7 @@ class SimWorld:
     obstacles: dict[str, Obstacle] = field(default_factory=dict)
     portals: dict[str, tuple[str, float, float, str]] = field(default_factory=dict)  # exit -> layer, x, y, partner
     layer_exits: list[tuple[str, str, float, float]] = field(default_factory=list)   # outdoors exits: id, map, x, y
+    exit_outward: dict[str, float] = field(default_factory=dict)  # outdoors exit -> heading out of its map (map frame)
     gps: Any = None           # GpsReference, or None where the world has no GPS
     version: int = 0          # bumped on every recompile, so renderers know to rebuild
     cull_bounds: dict[str, tuple[float, float, float]] = field(default_factory=dict)  # cullable geom: x, y, radius

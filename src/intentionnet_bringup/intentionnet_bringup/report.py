@@ -25,6 +25,8 @@ def draw_report(site, log: RunLog, out_png: Path, title: str) -> None:
     for ax, layer in zip(axes.flat, layers, strict=False):
         _draw_background(ax, site, layer)
         _draw_layer(ax, log, layer)
+        if layer not in site.local_maps:
+            _zoom_to_run(ax, log, layer)
         ax.set_title(layer)
         ax.set_aspect('equal')
         ax.set_xlabel('x [m]')
@@ -73,6 +75,17 @@ def _draw_layer(ax, log: RunLog, layer: str) -> None:
         points = [(x, y) for _, where, x, y in events if where == layer]
         if points:
             ax.scatter(*zip(*points, strict=True), marker=marker, color='red', s=60, label=name, zorder=6)
+
+
+def _zoom_to_run(ax, log: RunLog, layer: str, margin_m: float = 25.0) -> None:
+    """Frame the route and the tracks on an outdoor layer (the whole campus would make them specks)."""
+    tracked = [(x, y) for samples in (log.truth, log.estimate) for _, where, x, y in samples if where == layer]
+    xy = np.concatenate([np.asarray(tracked, float).reshape(-1, 2), *log.planned.get(layer, [])])
+    if not len(xy):
+        return
+    (x0, y0), (x1, y1) = xy.min(axis=0) - margin_m, xy.max(axis=0) + margin_m
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
 
 
 def _plot_track(ax, samples, layer: str, **style) -> None:

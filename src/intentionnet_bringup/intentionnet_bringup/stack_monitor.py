@@ -166,7 +166,8 @@ class StackMonitor:
             if not pieces or pieces[-1][0] != layer:
                 pieces.append((layer, []))
             pieces[-1][1].append((stamped.pose.position.x, stamped.pose.position.y))
-        self.monitors.clear()
+        # A layer the new plan leaves out keeps its monitor: the robot may still be there though the planner
+        # believes it has left (a door called early by a drifted estimate), and an operator would still step in.
         for layer, points in pieces:
             polyline = np.array(points)
             self.log.planned[layer].append(polyline)

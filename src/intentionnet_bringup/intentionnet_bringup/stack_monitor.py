@@ -6,6 +6,7 @@ import math
 import time
 from dataclasses import dataclass
 
+import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist
 from nav_msgs.msg import Odometry, Path
@@ -20,6 +21,21 @@ from intentionnet_eval.intervention import InterventionMonitor, InterventionPoli
 
 LANDED_JUMP_M = 0.5     # an odometry step this long after an intervention is the robot landing
 CARRY_TIMEOUT_S = 2.0   # no such step within this (a short move): the odometry took it as walked
+TRANSFER_M = 1.5        # an intervention this close to the end of a layer's path goes on through its Exit
+
+
+def through_exit(plan: list[tuple[str, np.ndarray]], layer: str, path_end: np.ndarray, reset: Pose2D,
+                 policy: InterventionPolicy) -> tuple[str, Pose2D]:
+    """Where an intervention puts the robot: at the end of a layer's path (a door it would not walk through, or
+    one the planner believes already passed) the operator takes it through the Exit onto the next layer's path."""
+    if math.dist((reset.x, reset.y), path_end) > TRANSFER_M:
+        return layer, reset
+    layers = [name for name, _ in plan]
+    index = layers.index(layer) + 1 if layer in layers else 0   # absent: the planner believes it has left
+    if index >= len(layers) or layers[index] == layer:
+        return layer, reset
+    next_layer, path = plan[index]
+    return next_layer, InterventionMonitor(path, policy).reset_pose(path[0], ahead_m=0.5)
 
 
 @dataclass
@@ -62,6 +78,7 @@ class StackMonitor:
         self._position_std_m = 1.0
         self._odom: Pose2D | None = None
         self._carry_until_s: float | None = None   # an intervention was sent: its odometry jump is still to come
+        self._plan_layers: list[tuple[str, np.ndarray]] = []   # the latest plan, piece by piece
         self.teleport_pub = node.create_publisher(PoseStamped, 'sim/teleport', 10)
         self.initial_pose_pub = node.create_publisher(PoseWithCovarianceStamped, 'initialpose', 10)
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -96,7 +113,7 @@ class StackMonitor:
         if reset is not None:
             self.log.interventions.append((t, layer, pose.x, pose.y))
             self._carry_until_s = t + CARRY_TIMEOUT_S
-            self.teleport(layer, reset)
+            self.teleport(*through_exit(self._plan_layers, layer, monitor.path[-1], reset, self.policy))
 
     def on_odometry(self, msg: Odometry) -> None:
         """After an intervention, tell the localiser to take the odometry's jump as walked.
@@ -158,7 +175,6 @@ class StackMonitor:
 
     def on_path(self, msg: Path) -> None:
         """The planned route, split per layer (each pose carries its layer in its frame_id)."""
-        import numpy as np
         self.log.planned.clear()
         pieces: list[tuple[str, list[tuple[float, float]]]] = []
         for stamped in msg.poses:
@@ -166,6 +182,7 @@ class StackMonitor:
             if not pieces or pieces[-1][0] != layer:
                 pieces.append((layer, []))
             pieces[-1][1].append((stamped.pose.position.x, stamped.pose.position.y))
+        self._plan_layers = [(layer, np.array(points)) for layer, points in pieces if len(points) >= 2]
         # A layer the new plan leaves out keeps its monitor: the robot may still be there though the planner
         # believes it has left (a door called early by a drifted estimate), and an operator would still step in.
         for layer, points in pieces:

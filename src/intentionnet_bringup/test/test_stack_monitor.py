@@ -1,13 +1,16 @@
-"""An intervention carries the localiser's error along instead of the localiser's odometry-reset guard eating it."""
+"""Interventions: the localiser's error is carried along (not eaten by its odometry-reset guard), and a robot stuck
+at a door is taken through it."""
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
-from intentionnet_bringup.stack_monitor import belief_after_move
+from intentionnet_bringup.stack_monitor import belief_after_move, through_exit
 from intentionnet_common.geometry import Pose2D
+from intentionnet_eval.intervention import InterventionPolicy
 
 
 def test_the_belief_moves_as_the_odometry_says_keeping_its_error():
@@ -26,3 +29,26 @@ def test_a_perfect_belief_lands_where_the_robot_does():
     pose, landed = Pose2D(3.0, 4.0, 1.0), Pose2D(-2.0, 7.0, 2.5)
     belief = belief_after_move(pose, pose, landed)
     assert (belief.x, belief.y, belief.yaw) == pytest.approx((landed.x, landed.y, landed.yaw))
+
+
+PLAN = [('lib_l1', np.array([[40.0, 2.0], [35.25, 1.0]])),
+        ('utm', np.array([[443921.0, 4656216.4], [443921.0, 4656187.0]]))]
+
+
+def test_stuck_at_a_door_the_operator_takes_the_robot_through_it():
+    layer, pose = through_exit(PLAN, 'lib_l1', PLAN[0][1][-1], Pose2D(35.5, 1.2, math.pi), InterventionPolicy())
+    assert layer == 'utm' and (pose.x, pose.y) == pytest.approx((443921.0, 4656215.9))
+    assert pose.yaw == pytest.approx(-math.pi / 2)
+
+
+def test_a_door_the_planner_believes_passed_still_leads_onto_the_plan():
+    outdoors = PLAN[1:]
+    layer, _ = through_exit(outdoors, 'lib_l1', PLAN[0][1][-1], Pose2D(35.5, 1.2, math.pi), InterventionPolicy())
+    assert layer == 'utm'
+
+
+def test_elsewhere_on_the_path_the_robot_stays_on_its_layer():
+    reset = Pose2D(39.0, 1.8, math.pi)
+    assert through_exit(PLAN, 'lib_l1', PLAN[0][1][-1], reset, InterventionPolicy()) == ('lib_l1', reset)
+    assert through_exit(PLAN, 'utm', PLAN[1][1][-1], Pose2D(443921.0, 4656187.5, 0.0),
+                        InterventionPolicy())[0] == 'utm'   # the goal's layer: nowhere further to go

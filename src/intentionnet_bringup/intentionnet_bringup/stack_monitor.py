@@ -17,7 +17,7 @@ from intentionnet_bringup.run_log import RunLog
 from intentionnet_common.geometry import Pose2D, quaternion_from_yaw, yaw_from_quaternion
 from intentionnet_common.messages import stamp_seconds
 from intentionnet_common.status import status_values
-from intentionnet_eval.intervention import InterventionMonitor, InterventionPolicy
+from intentionnet_eval.intervention import InterventionMonitor, InterventionPolicy, ProgressWatch
 
 LANDED_JUMP_M = 0.5     # an odometry step this long after an intervention is the robot landing
 CARRY_TIMEOUT_S = 2.0   # no such step within this (a short move): the odometry took it as walked
@@ -72,6 +72,7 @@ class StackMonitor:
         self.policy = policy
         self.intervene = intervene
         self.monitors: dict[str, InterventionMonitor] = {}
+        self.progress_watch = ProgressWatch(policy)
         self.started = time.monotonic()
         self._collisions_seen = 0
         self._estimate: tuple[str, Pose2D] | None = None
@@ -109,8 +110,10 @@ class StackMonitor:
         monitor = self.monitors.get(layer)
         if monitor is None or not self.intervene:
             return
-        reset = monitor.update(t, pose, collided)
+        lost = self.progress_watch.update(t, self.progress.distance_left_m)
+        reset = monitor.update(t, pose, collided, lost)
         if reset is not None:
+            self.progress_watch.restart()
             self.log.interventions.append((t, layer, pose.x, pose.y))
             self._carry_until_s = t + CARRY_TIMEOUT_S
             self.teleport(*through_exit(self._plan_layers, layer, monitor.path[-1], reset, self.policy))

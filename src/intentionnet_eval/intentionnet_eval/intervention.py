@@ -12,13 +12,13 @@ from intentionnet_common.geometry import Pose2D
 @dataclass(frozen=True)
 class InterventionPolicy:
     """The paper's rule: intervene on a collision, or after `stuck_time_s` without moving; optionally also when the
-    robot loops, `lost_time_s` without `lost_progress_m` of progress along the path, and is then led on further."""
+    robot is lost (see ProgressWatch), and is then led `lost_resume_ahead_m` on."""
 
     stuck_time_s: float = 5.0
     stuck_radius_m: float = 0.3
     resume_ahead_m: float = 0.5
     progress_window_m: float = 15.0
-    lost_time_s: float = 0.0          # 0: moving without progress is never an intervention
+    lost_time_s: float = 0.0          # 0: moving without getting closer to the goal is never an intervention
     lost_progress_m: float = 2.0
     lost_resume_ahead_m: float = 5.0
 
@@ -36,29 +36,19 @@ class InterventionMonitor:
         self.count = 0
         self._anchor: tuple[float, np.ndarray] | None = None
         self._progress = 0.0
-        self._progress_mark: tuple[float, float] | None = None   # (time, progress) when progress last grew enough
 
-    def update(self, time_s: float, pose: Pose2D, collided: bool) -> Pose2D | None:
-        """Return the reset pose when an intervention is due, else None."""
+    def update(self, time_s: float, pose: Pose2D, collided: bool, lost: bool = False) -> Pose2D | None:
+        """Return the reset pose when an intervention is due (`lost`: a ProgressWatch says so), else None."""
         here = np.array([pose.x, pose.y])
         self._progress = self.nearest_arclength(here)
         if self._anchor is None or np.linalg.norm(here - self._anchor[1]) > self.policy.stuck_radius_m:
             self._anchor = (time_s, here)
         stuck = time_s - self._anchor[0] >= self.policy.stuck_time_s
-        lost = self._lost(time_s)
         if not (collided or stuck or lost):
             return None
         self.count += 1
-        self._anchor = self._progress_mark = None
+        self._anchor = None
         return self.reset_pose(here, self.policy.lost_resume_ahead_m if lost else self.policy.resume_ahead_m)
-
-    def _lost(self, time_s: float) -> bool:
-        """Moving but not getting on along the path (circling, wandering) for `lost_time_s`."""
-        if self.policy.lost_time_s <= 0.0:
-            return False
-        if self._progress_mark is None or self._progress > self._progress_mark[1] + self.policy.lost_progress_m:
-            self._progress_mark = (time_s, self._progress)
-        return time_s - self._progress_mark[0] >= self.policy.lost_time_s
 
     def reset_pose(self, here: np.ndarray, ahead_m: float | None = None) -> Pose2D:
         """The nearest point of the planned path (a little ahead of the progress made), facing along it."""
@@ -84,3 +74,25 @@ class InterventionMonitor:
         distance = np.where(in_window, np.linalg.norm(start + segment * t[:, None] - here, axis=1), np.inf)
         best = int(np.argmin(distance))
         return float(np.clip(arclength[best], lo, hi))
+
+
+class ProgressWatch:
+    """Moving without getting closer to the goal (circling, wandering, replanning again and again): an operator
+    steps in after `lost_time_s` without `lost_progress_m` gained on the distance left, however often the route
+    was replanned meanwhile."""
+
+    def __init__(self, policy: InterventionPolicy):
+        self.policy = policy
+        self._mark: tuple[float, float] | None = None   # (time, distance left) when it last improved enough
+
+    def update(self, time_s: float, distance_left_m: float | None) -> bool:
+        """Whether the robot is lost now."""
+        if self.policy.lost_time_s <= 0.0 or distance_left_m is None:
+            return False
+        if self._mark is None or distance_left_m < self._mark[1] - self.policy.lost_progress_m:
+            self._mark = (time_s, distance_left_m)
+        return time_s - self._mark[0] >= self.policy.lost_time_s
+
+    def restart(self) -> None:
+        """After an intervention the count starts again."""
+        self._mark = None

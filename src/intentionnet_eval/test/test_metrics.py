@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from intentionnet_common.geometry import Pose2D
-from intentionnet_eval.intervention import InterventionMonitor, InterventionPolicy
+from intentionnet_eval.intervention import InterventionMonitor, InterventionPolicy, ProgressWatch
 from intentionnet_eval.metrics import aggregate, mean_jerk, path_length, summarise_run
 
 
@@ -65,20 +65,20 @@ def test_a_later_stretch_passing_close_by_does_not_capture_the_reset():
     assert reset.y == pytest.approx(0.0) and reset.x == pytest.approx(5.5)
 
 
-def circle(t: float) -> Pose2D:
-    """A robot looping (radius 3 m, 0.5 m/s) beside the start of a path along x."""
-    angle = 0.5 * t / 3.0
-    return Pose2D(3.0 + 3.0 * np.cos(angle), 3.0 + 3.0 * np.sin(angle), angle + np.pi / 2)
+
+def test_moving_without_getting_closer_is_lost_only_when_asked():
+    assert not any(ProgressWatch(InterventionPolicy()).update(0.1 * k, 50.0) for k in range(600))
+    watch = ProgressWatch(InterventionPolicy(lost_time_s=30.0, lost_progress_m=2.0))
+    remaining = [50.0 - 0.05 * k if k < 100 else 45.0 + np.sin(k / 20.0) for k in range(600)]  # then it circles
+    lost_at = next(k for k in range(600) if watch.update(0.1 * k, remaining[k]))
+    assert 37.0 <= 0.1 * lost_at <= 40.0   # the last 2 m gained by ~8 s, progress stopped at 10 s: lost ~30 s on
+    watch.restart()
+    assert not watch.update(0.1 * (lost_at + 1), 45.0)
 
 
-def test_looping_without_progress_is_an_intervention_only_when_asked_and_leads_the_robot_on():
-    path = np.array([[0.0, 0.0], [50.0, 0.0]])
-    patient = InterventionMonitor(path)
-    assert all(patient.update(0.1 * k, circle(0.1 * k), False) is None for k in range(600))
-    policy = InterventionPolicy(lost_time_s=30.0, lost_progress_m=2.0, lost_resume_ahead_m=5.0)
-    watchful = InterventionMonitor(path, policy)
-    resets = [(k, r) for k in range(600) if (r := watchful.update(0.1 * k, circle(0.1 * k), False)) is not None]
-    assert resets, 'a robot looping for a minute was never helped'
-    first_k, reset = resets[0]
-    assert 30.0 <= 0.1 * first_k <= 32.0
-    assert reset.y == pytest.approx(0.0) and reset.x >= 5.0 and reset.yaw == pytest.approx(0.0)
+def test_a_lost_robot_is_led_further_along_the_path():
+    policy = InterventionPolicy(lost_time_s=30.0, lost_resume_ahead_m=5.0)
+    monitor = InterventionMonitor(np.array([[0.0, 0.0], [50.0, 0.0]]), policy)
+    assert monitor.update(0.0, Pose2D(10.0, 3.0, 2.0), collided=False) is None
+    reset = monitor.update(0.1, Pose2D(10.2, 3.0, 2.2), collided=False, lost=True)
+    assert (reset.x, reset.y, reset.yaw) == pytest.approx((15.2, 0.0, 0.0))

@@ -21,6 +21,7 @@ from intentionnet_eval.intervention import InterventionMonitor, InterventionPoli
 
 LANDED_JUMP_M = 0.5     # an odometry step this long after an intervention is the robot landing
 CARRY_TIMEOUT_S = 2.0   # no such step within this (a short move): the odometry took it as walked
+COLLISION_REPORT_S = 1.5  # the bridge counts collisions in its ~1 Hz status: one may come after its intervention
 TRANSFER_M = 1.5        # an intervention this close to the end of a layer's path goes on through its Exit
 
 
@@ -75,6 +76,7 @@ class StackMonitor:
         self.progress_watch = ProgressWatch(policy)
         self.started = time.monotonic()
         self._collisions_seen = 0
+        self._settled_s = 0.0   # collisions reported before this sim time happened before the last intervention
         self._estimate: tuple[str, Pose2D] | None = None
         self._position_std_m = 1.0
         self._odom: Pose2D | None = None
@@ -107,6 +109,7 @@ class StackMonitor:
         if collided:
             self._collisions_seen = self.progress.collisions
             self.log.collisions.append((t, layer, pose.x, pose.y))
+            collided = t >= self._settled_s
         monitor = self.monitors.get(layer)
         if monitor is None or not self.intervene:
             return
@@ -116,6 +119,7 @@ class StackMonitor:
             self.progress_watch.restart()
             self.log.interventions.append((t, layer, pose.x, pose.y))
             self._carry_until_s = t + CARRY_TIMEOUT_S
+            self._settled_s = t + COLLISION_REPORT_S
             self.teleport(*through_exit(self._plan_layers, layer, monitor.path[-1], reset, self.policy))
 
     def on_odometry(self, msg: Odometry) -> None:

@@ -112,6 +112,8 @@ def test_planner_answers_a_goal_with_intentions_and_announces_exit_crossings():
             pixels = np.frombuffer(bytes(image.data), np.uint8).reshape(112, 112, 3).astype(int)
             red_rows = np.nonzero((pixels[..., 0] > 200) & (pixels[..., 1] < 80) & (pixels[..., 2] < 80))[0]
             assert red_rows.size > 20 and red_rows.min() >= 50  # the walked path trails behind (below) the robot
+            wait_for(lambda: probe.status_values().get('intention') == 'stop', 5.0,  # the status comes at its own rate
+                     'a status saying stop', poll=probe.spin)
             values = probe.status_values()
             assert values['active_layer'] == 'lab_l1' and values['exit_crossed'] == 'lab_l1_stairs_w'
             assert values['intention'] == 'stop' and values['replans'] == '1'

@@ -19,8 +19,9 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Image, LaserScan, NavSatFix, NavSatStatus
 
 from intentionnet_bridge.watchdog import CommandWatchdog
-from intentionnet_common.geometry import Pose2D, quaternion_from_yaw, yaw_from_quaternion
+from intentionnet_common.geometry import Pose2D, quaternion_from_yaw
 from intentionnet_common.lifecycle import run_node
+from intentionnet_common.messages import pose2d_from_msg
 from intentionnet_common.params import Param, declare
 from intentionnet_common.status import ERROR, OK, WARN, make_status
 
@@ -180,8 +181,7 @@ class SimDriver:
 
     def on_teleport(self, msg: PoseStamped) -> None:
         """sim/teleport: move the robot to the free pose nearest the asked one, on the layer in header.frame_id."""
-        q = msg.pose.orientation
-        pose = Pose2D(msg.pose.position.x, msg.pose.position.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
+        pose = pose2d_from_msg(msg.pose)
         try:
             pose = self.sim.free_pose_near(msg.header.frame_id, pose.x, pose.y, pose.yaw)
             self.sim.teleport(msg.header.frame_id, pose)

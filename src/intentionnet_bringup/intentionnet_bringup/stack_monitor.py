@@ -14,8 +14,8 @@ from rclpy.qos import DurabilityPolicy, QoSProfile
 from std_msgs.msg import String
 
 from intentionnet_bringup.run_log import RunLog
-from intentionnet_common.geometry import Pose2D, quaternion_from_yaw, yaw_from_quaternion
-from intentionnet_common.messages import stamp_seconds
+from intentionnet_common.geometry import Pose2D
+from intentionnet_common.messages import pose2d_from_msg, set_pose, stamp_seconds
 from intentionnet_common.status import status_values
 from intentionnet_eval.intervention import InterventionMonitor, InterventionPolicy, ProgressWatch
 
@@ -99,9 +99,7 @@ class StackMonitor:
     def on_truth(self, msg: Odometry) -> None:
         """Record the true pose, and intervene when the rule says so."""
         t = stamp_seconds(msg.header.stamp)
-        layer, p = msg.header.frame_id, msg.pose.pose
-        pose = Pose2D(p.position.x, p.position.y, yaw_from_quaternion(
-            p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w))
+        layer, pose = msg.header.frame_id, pose2d_from_msg(msg.pose.pose)
         self.log.add_truth(t, layer, pose.x, pose.y)
         self.progress.sim_time_s = t
         self.progress.speed_mps = abs(msg.twist.twist.linear.x)
@@ -127,9 +125,7 @@ class StackMonitor:
 
         The simulated odometry sees the move, but a jump that long reads to the localiser as an odometry reset,
         which keeps the pose where it was (and its heading, though the robot was turned)."""
-        p = msg.pose.pose
-        pose = Pose2D(p.position.x, p.position.y, yaw_from_quaternion(
-            p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w))
+        pose = pose2d_from_msg(msg.pose.pose)
         before, self._odom = self._odom, pose
         if self._carry_until_s is None or before is None:
             return
@@ -143,9 +139,7 @@ class StackMonitor:
         """`initialpose` in the estimate's layer, holding at the jump's odometry stamp, with the current sigma."""
         out = PoseWithCovarianceStamped()
         out.header.frame_id, out.header.stamp = self._estimate[0], odometry.header.stamp
-        out.pose.pose.position.x, out.pose.pose.position.y = belief.x, belief.y
-        (out.pose.pose.orientation.x, out.pose.pose.orientation.y,
-         out.pose.pose.orientation.z, out.pose.pose.orientation.w) = quaternion_from_yaw(belief.yaw)
+        set_pose(out.pose.pose, belief)
         out.pose.covariance[0] = out.pose.covariance[7] = self._position_std_m ** 2
         self.initial_pose_pub.publish(out)
 
@@ -154,18 +148,14 @@ class StackMonitor:
         msg = PoseStamped()
         msg.header.frame_id = layer
         msg.header.stamp = self.node.get_clock().now().to_msg()
-        msg.pose.position.x, msg.pose.position.y = pose.x, pose.y
-        (msg.pose.orientation.x, msg.pose.orientation.y,
-         msg.pose.orientation.z, msg.pose.orientation.w) = quaternion_from_yaw(pose.yaw)
+        set_pose(msg.pose, pose)
         self.teleport_pub.publish(msg)
 
     def on_estimate(self, msg: PoseStamped) -> None:
         """The localiser's belief, for drift."""
         t = stamp_seconds(msg.header.stamp)
         self.log.estimate.append((t, msg.header.frame_id, msg.pose.position.x, msg.pose.position.y))
-        q = msg.pose.orientation
-        self._estimate = (msg.header.frame_id, Pose2D(msg.pose.position.x, msg.pose.position.y,
-                                                      yaw_from_quaternion(q.x, q.y, q.z, q.w)))
+        self._estimate = (msg.header.frame_id, pose2d_from_msg(msg.pose))
 
     def on_command(self, msg: Twist) -> None:
         """Commands, for smoothness (stamped with the last sim time seen)."""

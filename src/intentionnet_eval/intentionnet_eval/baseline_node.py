@@ -14,8 +14,8 @@ from sensor_msgs.msg import LaserScan
 from std_msgs.msg import String
 
 from intentionnet_common import status
-from intentionnet_common.geometry import Pose2D, yaw_from_quaternion
 from intentionnet_common.lifecycle import run_node
+from intentionnet_common.messages import pose2d_from_msg
 from intentionnet_common.params import Param, declare
 from intentionnet_eval.baselines.config import PARAM_DOCS, config_from_dict, default_dict, flatten, unflatten
 from intentionnet_eval.baselines.runtime import BaselineRunner, LayeredPath, scan_arrays
@@ -57,8 +57,7 @@ class BaselineControllerNode(Node):
 
     def on_pose(self, msg: PoseStamped) -> None:
         """The estimate in its layer (header.frame_id)."""
-        q = msg.pose.orientation
-        pose = Pose2D(msg.pose.position.x, msg.pose.position.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
+        pose = pose2d_from_msg(msg.pose)
         self.runner.offer_pose(self.now(), msg.header.frame_id, pose)
 
     def on_scan(self, msg: LaserScan) -> None:

@@ -88,11 +88,16 @@ def test_generate_command_line_rejects_a_bad_world_spec(tmp_path):
     assert not (tmp_path / 'x').exists()
 
 
+def tiny_plan(**changes) -> dict:
+    """A DAgger plan of one-episode rounds and one-epoch training, in process."""
+    return {'rounds': 1, 'episodes': 1, 'worlds': parse_world_spec('corridors:1@7'),
+            'eval_worlds': parse_world_spec('heldout:1'), 'eval_episodes': 1, 'epochs': 1,
+            'epochs_per_round': 1, 'max_minutes': None, 'seed': 0, 'workers': 1, **changes}
+
+
 def test_a_dagger_round_runs_end_to_end(demonstrations, config, tmp_path):
     out, _ = demonstrations
-    plan = {'rounds': 1, 'episodes': 1, 'worlds': parse_world_spec('corridors:1@7'),
-            'eval_worlds': parse_world_spec('heldout:1'), 'eval_episodes': 1, 'epochs': 1,
-            'epochs_per_round': 1, 'max_minutes': None, 'seed': 0, 'workers': 1}
+    plan = tiny_plan()
     bags = sorted(p for p in out.iterdir() if (p / 'metadata.yaml').is_file())
     log = run_dagger(config[1], plan, bags, tmp_path / 'run', None, progress=False)
     assert [entry['round'] for entry in log['rounds']] == [0, 1]
@@ -109,9 +114,7 @@ def test_a_dagger_round_runs_end_to_end(demonstrations, config, tmp_path):
 
 def test_dagger_goes_on_from_an_earlier_run_with_its_own_round_numbers(demonstrations, config, tmp_path):
     out, _ = demonstrations
-    plan = {'rounds': 0, 'episodes': 1, 'worlds': parse_world_spec('corridors:1@7'),
-            'eval_worlds': parse_world_spec('corridors:1@9'), 'eval_episodes': 1, 'epochs': 1,
-            'epochs_per_round': 1, 'max_minutes': None, 'seed': 0, 'workers': 1}
+    plan = tiny_plan(rounds=0, eval_worlds=parse_world_spec('corridors:1@9'))
     bags = sorted(p for p in out.iterdir() if (p / 'metadata.yaml').is_file())
     first = run_dagger(config[1], plan, bags, tmp_path / 'first', None, progress=False)
     checkpoint = Path(first['rounds'][0]['checkpoint'])

@@ -9,8 +9,8 @@ from typing import Any
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
-from intentionnet_common.geometry import Pose2D, yaw_from_quaternion
-from intentionnet_common.messages import stamp_seconds
+from intentionnet_common.geometry import Pose2D
+from intentionnet_common.messages import pose2d_from_msg, stamp_seconds
 from intentionnet_localiser.gps import GpsFix, horizontal_std
 
 
@@ -35,10 +35,7 @@ def read_poses(bag: str | Path, topic: str) -> list[tuple[float, Pose2D]]:
     """(header stamp in seconds, planar pose) of every Odometry or PoseWithCovarianceStamped on `topic`."""
     poses = []
     for message in _messages(bag, topic, required=True):
-        pose = message.pose.pose
-        q = pose.orientation
-        poses.append((stamp_seconds(message.header.stamp),
-                      Pose2D(pose.position.x, pose.position.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))))
+        poses.append((stamp_seconds(message.header.stamp), pose2d_from_msg(message.pose.pose)))
     return poses
 
 

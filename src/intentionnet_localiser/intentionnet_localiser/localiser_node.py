@@ -14,9 +14,9 @@ from sensor_msgs.msg import NavSatFix
 from std_msgs.msg import String
 
 from intentionnet_common import status
-from intentionnet_common.geometry import Pose2D, quaternion_from_yaw, yaw_from_quaternion
+from intentionnet_common.geometry import Pose2D, quaternion_from_yaw
 from intentionnet_common.lifecycle import run_node
-from intentionnet_common.messages import stamp_seconds
+from intentionnet_common.messages import pose2d_from_msg, stamp_seconds
 from intentionnet_common.params import Param, declare
 from intentionnet_localiser.gps import GpsFix, horizontal_std
 from intentionnet_localiser.localiser import Localiser, LocaliserConfig, config_from_parameters, parse_exit_crossed
@@ -98,8 +98,7 @@ class LocaliserNode(Node):
 
     def on_odometry(self, msg: Odometry) -> None:
         """Compose the odometry onto the anchor and publish the pose."""
-        q = msg.pose.pose.orientation
-        odom = Pose2D(msg.pose.pose.position.x, msg.pose.pose.position.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
+        odom = pose2d_from_msg(msg.pose.pose)
         if not self.localiser.update_odometry(stamp_seconds(msg.header.stamp), odom):
             return
         self.last_odometry = self.now()
@@ -140,12 +139,11 @@ class LocaliserNode(Node):
         if not msg.header.frame_id:
             self.get_logger().error('initialpose: frame_id must name the layer (`utm` or a local map id)')
             return
-        p, q = msg.pose.pose.position, msg.pose.pose.orientation
+        p = msg.pose.pose.position
         variance = max(msg.pose.covariance[0], msg.pose.covariance[7])
         std = math.sqrt(variance) if variance > 0.0 else self.params['initial_std_m']
         stamp = stamp_seconds(msg.header.stamp) or None  # an unstamped pose holds now
-        self.localiser.anchor(msg.header.frame_id, Pose2D(p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w)), std,
-                              stamp=stamp)
+        self.localiser.anchor(msg.header.frame_id, pose2d_from_msg(msg.pose.pose), std, stamp=stamp)
         self.get_logger().info(f'initial pose in {msg.header.frame_id}: ({p.x:.2f}, {p.y:.2f})')
         self.publish_mode()
 

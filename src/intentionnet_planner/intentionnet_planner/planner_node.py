@@ -17,8 +17,9 @@ from std_msgs.msg import String
 from visualization_msgs.msg import Marker, MarkerArray
 
 from intentionnet_common import status
-from intentionnet_common.geometry import Pose2D, quaternion_from_yaw, yaw_from_quaternion
+from intentionnet_common.geometry import quaternion_from_yaw
 from intentionnet_common.lifecycle import run_node
+from intentionnet_common.messages import pose2d_from_msg
 from intentionnet_common.params import Param, declare
 from intentionnet_planner.intentions.session import PlannerSession
 from intentionnet_planner.maplite import Place, load_site, parse_place
@@ -95,8 +96,7 @@ class PlannerNode(Node):
 
     def on_pose(self, msg: PoseStamped) -> None:
         """Track the pose; announce Exit crossings; replan when off route."""
-        q = msg.pose.orientation
-        pose = Pose2D(msg.pose.position.x, msg.pose.position.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
+        pose = pose2d_from_msg(msg.pose)
         had_route = self.session.route is not None
         try:
             update = self.session.update_pose(msg.header.frame_id, pose)

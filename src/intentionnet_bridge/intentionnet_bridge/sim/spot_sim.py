@@ -80,7 +80,7 @@ class SpotSim:
     # -- episode control ------------------------------------------------------------------------
     def reset(self, layer: str, pose: Pose2D) -> None:
         """Start an episode standing at `pose` on `layer`: time 0, odometry at the origin, GPS errors fresh."""
-        self._place(layer, pose, 'reset')
+        self._place(layer, pose, 'reset', latch_doors=True)
         self.time = 0.0
         self.velocity_model.reset()
         self.velocity = np.zeros(3)
@@ -95,8 +95,9 @@ class SpotSim:
         self.velocity_model.reset()
         self.velocity = np.zeros(3)
 
-    def _place(self, layer: str, pose: Pose2D, what: str) -> None:
-        """Put the robot somewhere free, or fail saying what it would hit."""
+    def _place(self, layer: str, pose: Pose2D, what: str, latch_doors: bool = False) -> None:
+        """Put the robot somewhere free, or fail saying what it would hit. A portal it stands in is latched (no
+        bounce back); a door only at a start (`latch_doors`): set down in one by an intervention, it walks out."""
         self.world.check_layer(layer, what)
         contact = self.collision_at(layer, pose)
         if contact is not None:
@@ -104,8 +105,7 @@ class SpotSim:
                              f'collides with {contact}')
         self.layer, self.pose = layer, Pose2D(pose.x, pose.y, wrap_angle(pose.yaw))
         here = self._exit_at(layer, pose)
-        # a start at an Exit stays on its layer; an intervention set down in a door's disc walks through it
-        self._latched_exit = here if what == 'reset' or here in self.world.portals else None
+        self._latched_exit = here if latch_doors or here in self.world.portals else None
 
     # -- stepping -------------------------------------------------------------------------------
     def step(self, linear: float, angular: float, lateral: float = 0.0) -> StepInfo:

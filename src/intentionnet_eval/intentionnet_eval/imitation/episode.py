@@ -19,7 +19,7 @@ from intentionnet_common.geometry import Pose2D
 from intentionnet_eval.imitation.expert import DartConfig, DartNoise, ExpertConfig, ExpertDriver
 from intentionnet_eval.imitation.routes import RoutePlan, RouteSampler
 from intentionnet_eval.imitation.worlds import World
-from intentionnet_eval.suites.drivers import BaselineDriver, Observation
+from intentionnet_eval.suites.drivers import BaselineDriver, Observation, scan_of
 
 DRIVERS = ('expert', 'policy', 'mixture', 'baseline')
 TELEPORT_GAP_S = 1.0       # recorded time skips this much at an intervention, so datasets split there
@@ -204,10 +204,7 @@ class Episode:
         """The driving controller's command: a learned policy sees the cameras, a baseline the route and scan."""
         if not _is_baseline(policy):
             return policy.step(images, lpe if _is_lpe(policy) else word)
-        scan = None
-        if 'scan' in policy.needs:
-            reading = self.sim.scan()
-            scan = (reading.angle_min + reading.angle_increment * np.arange(len(reading.ranges)), reading.ranges)
+        scan = scan_of(self.sim) if 'scan' in policy.needs else None
         return policy.act(Observation(self.sim.time, dt, self.world.name, estimate, word, route.polyline,
                                       scan=scan))
 

@@ -21,7 +21,7 @@ from intentionnet_common.geometry import Pose2D, wrap_angle
 from intentionnet_eval.baselines.path import PathFollower
 from intentionnet_eval.intervention import InterventionMonitor, InterventionPolicy
 from intentionnet_eval.metrics import RunMetrics, summarise_run
-from intentionnet_eval.suites.drivers import Observation
+from intentionnet_eval.suites.drivers import Observation, scan_of
 
 TRANSFER_M = 1.5   # an intervention this close to the end of a leg that goes on elsewhere passes the Exit
 
@@ -289,10 +289,7 @@ def _observe(sim, planner: PlannerSide, needs: frozenset[str], settings: TrialSe
              word: str, leg_path: np.ndarray, log: _Samples, dt: float) -> Observation:
     """Compute only what the driver uses (rendering and LPE images cost the most)."""
     images = sim.render() if 'images' in needs else None
-    scan = None
-    if 'scan' in needs:
-        reading = sim.scan()
-        scan = (reading.angle_min + reading.angle_increment * np.arange(len(reading.ranges)), reading.ranges)
+    scan = scan_of(sim) if 'scan' in needs else None
     lpe = None
     if 'lpe' in needs:
         from intentionnet_planner.intentions.lpe import render_lpe

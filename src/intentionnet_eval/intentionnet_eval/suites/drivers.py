@@ -27,6 +27,12 @@ class Observation:
     scan: tuple[np.ndarray, np.ndarray] | None = None
 
 
+def scan_of(sim) -> tuple[np.ndarray, np.ndarray]:
+    """The simulator's 2D scan as the (angles, ranges) a driver's observation carries."""
+    reading = sim.scan()
+    return reading.angle_min + reading.angle_increment * np.arange(len(reading.ranges)), reading.ranges
+
+
 class BaselineDriver:
     """PID or DWA following the planned path of the current leg from the believed pose."""
 

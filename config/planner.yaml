@@ -15,7 +15,8 @@
     replan_min_interval_s: 2.0      # at least this long between two replans caused by leaving the route
     rdp_tolerance_m: 0.75           # Ramer-Douglas-Peucker tolerance of every path before intentions are read off it
     turn_threshold_deg: 35.0        # heading change at a control point beyond which the intention is left / right
-    min_influence_radius_m: 5.0     # smallest radius around a control point in which its turn intention holds (paper: 5)
+    min_influence_radius_m: 0.0     # a turn intention holds at least this far around its control point
+    max_influence_radius_m: 5.0     # and at most this far (else up to the nearest midpoint; paper figure 6: 5)
     turn_merge_m: 3.0               # bends closer than this along the path add up into one turn (A* cuts corners in two)
     end_trim_m: 1.5                 # bends this close to a leg end (start, Exit, goal) are ignored: a doorway a step aside
     turn_lookahead_m: 2.0           # a turn is issued this far before its influence radius begins

@@ -32,26 +32,27 @@ def test_corridor_routes_give_the_expected_words(rectangles, start, goal, expect
     assert words(route) == expected
 
 
-def test_turns_sit_at_the_corners_with_radius_to_the_nearest_midpoint():
+def test_turns_sit_at_the_corners_with_radius_capped_at_five_metres():
     route = route_on_map(corridor_map(L_CORRIDOR), (1, 1), (19, 19))
     turn, stop = route.intentions
     assert math.dist(turn.position, (19, 1)) < 1.0
-    assert turn.radius == pytest.approx(9.0, abs=0.8)  # half of the ~18 m legs beats the 5 m minimum
+    assert turn.radius == 5.0  # half of the ~18 m legs is beyond the 5 m cap
     assert turn.s == pytest.approx(18.0, abs=1.0)
     assert stop.position == pytest.approx((19.05, 18.95), abs=0.2) and stop.s == pytest.approx(route.length_m)
 
 
-def test_close_turns_keep_the_five_metre_minimum_radius():
+def test_close_turns_shrink_their_radius_to_the_midpoint_between_them():
     route = route_on_map(corridor_map(U_TURN), (1, 1), (1, 7))
     first, second, _ = route.intentions
     assert 4.5 < second.s - first.s < 6.5  # the inner corners of a 6 m U, hugged by A*
-    assert first.radius == second.radius == 5.0
+    assert first.radius < 3.5 and second.radius < 3.5
+    assert first.s + first.radius <= second.s - second.radius + 0.5  # the two regions do not overlap
 
 
 def test_gentle_bends_stay_forward_under_the_threshold():
     control = np.array([[0, 0], [10, 0], [20, 3], [30, 3]], float)  # two bends of ~17 degrees
-    assert leg_intentions('m', control, 0.0, math.radians(35), 5.0) == []
-    turns = leg_intentions('m', control, 0.0, math.radians(10), 5.0)
+    assert leg_intentions('m', control, 0.0, math.radians(35), (0.0, 5.0)) == []
+    turns = leg_intentions('m', control, 0.0, math.radians(10), (0.0, 5.0))
     assert [t.word for t in turns] == ['left', 'right']
 
 
@@ -61,18 +62,21 @@ def test_turn_angle_sign_follows_rep103_left_positive():
     assert [word_for_angle(a, 0.5) for a in angles] == ['left', 'right']
 
 
-def test_influence_radius_is_the_max_of_minimum_and_nearest_midpoint():
-    control = np.array([[0, 0], [30, 0], [30, 4], [60, 4]], float)
-    turns = leg_intentions('m', control, 0.0, math.radians(35), 1.0)
+def test_influence_radius_is_the_nearest_midpoint_clipped_to_its_range():
+    close = np.array([[0, 0], [30, 0], [30, 4], [60, 4]], float)
+    turns = leg_intentions('m', close, 0.0, math.radians(35), (0.0, 5.0))
     assert [(t.word, t.radius) for t in turns] == [('left', 2.0), ('right', 2.0)]
-    assert [t.radius for t in leg_intentions('m', control, 0.0, math.radians(35), 5.0)] == [5.0, 5.0]
+    assert [t.radius for t in leg_intentions('m', close, 0.0, math.radians(35), (5.0, 50.0))] == [5.0, 5.0]
+    far = np.array([[0, 0], [30, 0], [30, 30]], float)
+    assert [t.radius for t in leg_intentions('m', far, 0.0, math.radians(35), (0.0, 5.0))] == [5.0]
+    assert [t.radius for t in leg_intentions('m', far, 0.0, math.radians(35), (5.0, 50.0))] == [15.0]
 
 
 def test_close_bends_add_up_a_jog_is_forward_and_a_cut_corner_is_one_turn():
     jog = np.array([[0, 0], [30, 0], [32, 2], [60, 2]], float)
-    assert leg_intentions('m', jog, 0.0, math.radians(35), 5.0, merge_span=3.0) == []
+    assert leg_intentions('m', jog, 0.0, math.radians(35), (0.0, 5.0), merge_span=3.0) == []
     cut_corner = np.array([[0, 0], [30, 0], [32, 2], [32, 30]], float)
-    (turn,) = leg_intentions('m', cut_corner, 10.0, math.radians(35), 5.0, merge_span=3.0)
+    (turn,) = leg_intentions('m', cut_corner, 10.0, math.radians(35), (0.0, 5.0), merge_span=3.0)
     assert turn.word == 'left' and turn.s == pytest.approx(10.0 + 30.0 + math.sqrt(2.0))
     assert turn.position == pytest.approx((31.0, 1.0))
 

@@ -81,15 +81,20 @@ def turn_groups(s_at: np.ndarray, span: float) -> list[list[int]]:
     return groups
 
 
-def influence_radius(control: np.ndarray, position: np.ndarray, group: list[int], min_radius: float) -> float:
-    """max(min_radius, distance to the nearest midpoint of a segment outside the turn) (figure 6)."""
+def influence_radius(control: np.ndarray, position: np.ndarray, group: list[int], min_radius: float,
+                     max_radius: float) -> float:
+    """Distance to the nearest midpoint of a segment outside the turn, clipped to [min_radius, max_radius].
+
+    Figure 6: the radius is the smaller of 5 m and that distance, so a turn is announced close to it and
+    the next turn's region never overlaps it.
+    """
     outside = [i for i in range(len(control) - 1) if not (i + 1 in group and i in group)]
     midpoints = (control[outside] + control[[i + 1 for i in outside]]) / 2.0
-    return float(max(min_radius, np.hypot(*(midpoints - position).T).min()))
+    return float(np.clip(np.hypot(*(midpoints - position).T).min(), min_radius, max_radius))
 
 
 def leg_intentions(layer: str, control: np.ndarray, s_start: float, turn_threshold: float,
-                   min_radius: float, merge_span: float = 0.0) -> list[Intention]:
+                   radius_range: tuple[float, float], merge_span: float = 0.0) -> list[Intention]:
     """The left/right intentions of one simplified polyline; forward holds everywhere else."""
     control = drop_repeated(control)
     if len(control) < 3:
@@ -103,6 +108,6 @@ def leg_intentions(layer: str, control: np.ndarray, s_start: float, turn_thresho
             continue
         s = float(np.mean(s_at[group]))
         position = point_at(control, s_at, s)
-        radius = influence_radius(control, position, group, min_radius)
+        radius = influence_radius(control, position, group, *radius_range)
         intentions.append(Intention(layer, (float(position[0]), float(position[1])), word, radius, s_start + s))
     return intentions

@@ -15,7 +15,8 @@ class PlannerConfig:
 
     rdp_tolerance_m: float = 0.75
     turn_threshold_deg: float = 35.0
-    min_influence_radius_m: float = 5.0
+    min_influence_radius_m: float = 0.0
+    max_influence_radius_m: float = 5.0
     turn_merge_m: float = 3.0
     end_trim_m: float = 1.5
     turn_lookahead_m: float = 2.0
@@ -27,6 +28,11 @@ class PlannerConfig:
     off_route_distance_m: float = 3.0
     off_route_distance_gps_m: float = 12.0
     off_route_updates: int = 5
+
+    @property
+    def influence_radius_range(self) -> tuple[float, float]:
+        """The bounds a turn's influence radius (its distance to the nearest midpoint) is clipped to."""
+        return self.min_influence_radius_m, self.max_influence_radius_m
 
     @property
     def turn_threshold_rad(self) -> float:
@@ -54,17 +60,22 @@ class PlannerConfig:
             if value < 0 or (value == 0 and item.name in _POSITIVE):
                 raise ValueError(f'{source}: "{item.name}" must be {"> 0" if item.name in _POSITIVE else ">= 0"}, '
                                  f'got {value!r}')
+        if self.max_influence_radius_m < self.min_influence_radius_m:
+            raise ValueError(f'{source}: "max_influence_radius_m" ({self.max_influence_radius_m}) must not be below '
+                             f'"min_influence_radius_m" ({self.min_influence_radius_m})')
         if not 0 < self.turn_threshold_deg < 180:
             raise ValueError(f'{source}: "turn_threshold_deg" must lie in (0, 180), got {self.turn_threshold_deg}')
 
 
 _POSITIVE = {'rdp_tolerance_m', 'turn_threshold_deg', 'progress_window_m', 'off_route_distance_m',
-             'off_route_distance_gps_m', 'off_route_updates', 'exit_reach_m'}
+             'off_route_distance_gps_m', 'off_route_updates', 'exit_reach_m',
+             'max_influence_radius_m'}
 
 FIELD_HELP = {
     'rdp_tolerance_m': 'Ramer-Douglas-Peucker tolerance of every path before intentions are read off it',
     'turn_threshold_deg': 'heading change at a control point beyond which the intention is left / right',
-    'min_influence_radius_m': 'smallest radius around a control point in which its turn intention holds (paper: 5)',
+    'min_influence_radius_m': 'a turn intention holds at least this far around its control point',
+    'max_influence_radius_m': 'and at most this far (else up to the nearest midpoint; paper figure 6: 5)',
     'turn_merge_m': 'bends closer than this along the path add up into one turn (A* cuts corners in two)',
     'end_trim_m': 'bends this close to a leg end (start, Exit, goal) are ignored: a doorway a step aside',
     'turn_lookahead_m': 'a turn is issued this far before its influence radius begins',

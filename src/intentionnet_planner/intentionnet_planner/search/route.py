@@ -134,7 +134,7 @@ def assemble_route(segments: list[RouteSegment], config: PlannerConfig) -> Route
         ends = np.array([segments[i].polyline[-1] for i in pending])
         leg = Leg(segments[pending[0]].layer, path, control, s_start, entry_exit, list(pending), ends)
         leg.intentions = leg_intentions(leg.layer, control, s_start, config.turn_threshold_rad,
-                                        config.min_influence_radius_m, config.turn_merge_m)
+                                        config.influence_radius_range, config.turn_merge_m)
         legs.append(leg)
         s_start = leg.s_end
         pending.clear()
@@ -180,8 +180,8 @@ def add_junction_turns(route: Route, frames: dict[str, Pose2D], junctions: list[
             continue
         nearest_midpoint = min(np.hypot(*np.diff(incoming, axis=0)[0]), np.hypot(*np.diff(outgoing, axis=0)[0])) / 2
         position = (float(after.control[0, 0]), float(after.control[0, 1]))
-        turn = Intention(after.layer, position, word, max(config.min_influence_radius_m, nearest_midpoint),
-                         after.s_start)
+        radius = float(np.clip(nearest_midpoint, *config.influence_radius_range))
+        turn = Intention(after.layer, position, word, radius, after.s_start)
         after.intentions.insert(0, turn)
     route.intentions = sorted((i for leg in route.legs for i in leg.intentions), key=lambda i: i.s)
 

@@ -339,7 +339,9 @@ class Trainer:
         self.optimizer.load_state_dict(payload['optimizer'])
         self.scheduler.load_state_dict(payload['scheduler'])
         self.epoch, self.global_step = int(payload['epoch']), int(payload['global_step'])
-        self.best_val = float(payload['best_val_loss'])
+        # A validation loss measured on another dataset (a DAgger round's new aggregate) is no bar to beat.
+        same_data = payload.get('dataset', {}).get('root') == str(self.dataset.root)
+        self.best_val = float(payload['best_val_loss']) if same_data else math.inf
 
 
 def _distributed() -> Distributed:

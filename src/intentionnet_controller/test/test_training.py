@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 
@@ -38,6 +39,19 @@ def test_resume_continues_and_a_used_folder_is_refused(dataset_dir, tmp_path):
     summary = train(None, dataset_dir, run, epochs=2, resume=True, progress=False)
     assert summary['epochs_done'] == 2 and len(summary['history']) == 1
     assert torch.load(run / 'last.pt', weights_only=True)['epoch'] == 2
+
+
+def test_resume_on_another_dataset_keeps_its_own_best(dataset_dir, tmp_path):
+    first = tmp_path / 'first'
+    train(tiny_config(), dataset_dir, first, epochs=1, progress=False)
+    aggregate = shutil.copytree(dataset_dir, tmp_path / 'aggregate')
+    second = tmp_path / 'second'
+    second.mkdir()
+    last = torch.load(first / 'last.pt', weights_only=True)
+    last['best_val_loss'] = -1.0   # unbeatable on the first dataset: only a reset lets the new round save best.pt
+    torch.save(last, second / 'last.pt')
+    train(None, aggregate, second, epochs=2, resume=True, progress=False)
+    assert torch.load(second / 'best.pt', weights_only=True)['epoch'] == 2
 
 
 def test_time_limit_stops_and_saves(dataset_dir, tmp_path):

@@ -81,16 +81,21 @@ def turn_groups(s_at: np.ndarray, span: float) -> list[list[int]]:
     return groups
 
 
-def influence_radius(control: np.ndarray, position: np.ndarray, group: list[int], min_radius: float,
-                     max_radius: float) -> float:
-    """Distance to the nearest midpoint of a segment outside the turn, clipped to [min_radius, max_radius].
+def clipped_radius(nearest_midpoint: float, radius_range: tuple[float, float]) -> float:
+    """A turn's influence radius: its distance to the nearest midpoint, clipped to (min, max).
 
     Figure 6: the radius is the smaller of 5 m and that distance, so a turn is announced close to it and
     the next turn's region never overlaps it.
     """
+    return float(np.clip(nearest_midpoint, *radius_range))
+
+
+def influence_radius(control: np.ndarray, position: np.ndarray, group: list[int],
+                     radius_range: tuple[float, float]) -> float:
+    """The clipped distance to the nearest midpoint of a segment outside the turn."""
     outside = [i for i in range(len(control) - 1) if not (i + 1 in group and i in group)]
     midpoints = (control[outside] + control[[i + 1 for i in outside]]) / 2.0
-    return float(np.clip(np.hypot(*(midpoints - position).T).min(), min_radius, max_radius))
+    return clipped_radius(np.hypot(*(midpoints - position).T).min(), radius_range)
 
 
 def leg_intentions(layer: str, control: np.ndarray, s_start: float, turn_threshold: float,
@@ -108,6 +113,6 @@ def leg_intentions(layer: str, control: np.ndarray, s_start: float, turn_thresho
             continue
         s = float(np.mean(s_at[group]))
         position = point_at(control, s_at, s)
-        radius = influence_radius(control, position, group, *radius_range)
+        radius = influence_radius(control, position, group, radius_range)
         intentions.append(Intention(layer, (float(position[0]), float(position[1])), word, radius, s_start + s))
     return intentions

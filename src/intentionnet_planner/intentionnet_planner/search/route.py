@@ -12,6 +12,7 @@ from intentionnet_planner.intentions.dlm import (
     FORWARD,
     STOP,
     Intention,
+    clipped_radius,
     leg_intentions,
     rdp,
     trim_ends,
@@ -180,7 +181,7 @@ def add_junction_turns(route: Route, frames: dict[str, Pose2D], junctions: list[
             continue
         nearest_midpoint = min(np.hypot(*np.diff(incoming, axis=0)[0]), np.hypot(*np.diff(outgoing, axis=0)[0])) / 2
         position = (float(after.control[0, 0]), float(after.control[0, 1]))
-        radius = float(np.clip(nearest_midpoint, *config.influence_radius_range))
+        radius = clipped_radius(nearest_midpoint, config.influence_radius_range)
         turn = Intention(after.layer, position, word, radius, after.s_start)
         after.intentions.insert(0, turn)
     route.intentions = sorted((i for leg in route.legs for i in leg.intentions), key=lambda i: i.s)

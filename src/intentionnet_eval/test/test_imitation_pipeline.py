@@ -13,9 +13,9 @@ from rosbags.highlevel import AnyReader
 
 from intentionnet_controller.dataset import build_dataset
 from intentionnet_eval.imitation.config import load_imitation_config
-from intentionnet_eval.imitation.dagger_command import run_dagger
+from intentionnet_eval.imitation.dagger_command import round_worlds, run_dagger
 from intentionnet_eval.imitation.generate_command import generate
-from intentionnet_eval.imitation.worlds import parse_world_spec
+from intentionnet_eval.imitation.worlds import WorldError, parse_world_spec
 
 SHORT_ROUTES = {'train': {'min_length_m': 12.0, 'max_length_m': 25.0, 'min_turns': 1},
                 'eval': {'min_length_m': 12.0, 'max_length_m': 25.0, 'min_turns': 1}}
@@ -92,7 +92,7 @@ def tiny_plan(**changes) -> dict:
     """A DAgger plan of one-episode rounds and one-epoch training, in process."""
     return {'rounds': 1, 'episodes': 1, 'worlds': parse_world_spec('corridors:1@7'),
             'eval_worlds': parse_world_spec('heldout:1'), 'eval_episodes': 1, 'epochs': 1,
-            'epochs_per_round': 1, 'max_minutes': None, 'seed': 0, 'workers': 1, **changes}
+            'epochs_per_round': 1, 'max_minutes': None, 'seed': 0, 'workers': 1, 'fresh_worlds': True, **changes}
 
 
 def test_a_dagger_round_runs_end_to_end(demonstrations, config, tmp_path):
@@ -104,12 +104,26 @@ def test_a_dagger_round_runs_end_to_end(demonstrations, config, tmp_path):
     first, second = log['rounds']
     assert second['expert_share'] == config[1]['dagger']['expert_share'][0]
     assert second['collected']['episodes'] == 1 and second['bags'] == len(bags) + 1
+    collected = json.loads((tmp_path / 'run' / 'round_1' / 'collected.json').read_text())
+    assert collected['episodes'][0]['world'] == 'corridors-8'   # round 1's own layout, not the spec's seed 7
     assert second['training']['epochs_done'] == first['training']['epochs_done'] + 1
     for entry in log['rounds']:
         row = entry['closed_loop'][f'round_{entry["round"]}']
         assert row['episodes'] == 1 and 0.0 <= row['success_rate'] <= 1.0
     assert (tmp_path / 'run' / 'best_closed_loop.pt').is_file()
     assert json.loads((tmp_path / 'run' / 'dagger.json').read_text())['best_round'] == log['best_round']
+
+
+def test_fresh_worlds_give_every_round_new_layouts_and_keep_floor_plans(tmp_path):
+    plan_yaml = tmp_path / 'plan.yaml'
+    plan_yaml.write_text('image: plan.png\n')
+    sources = parse_world_spec(f'train:3@100,{plan_yaml}')
+    round_2 = round_worlds(sources, 2)
+    assert [s.seed for s in round_2[:3]] == [108, 109, 110] and [s.kind for s in round_2] == [s.kind for s in sources]
+    assert round_2[3] == sources[3]
+    assert not {s.seed for s in round_worlds(sources, 1)[:3]} & {s.seed for s in round_2[:3]}
+    with pytest.raises(WorldError, match='held-out range'):
+        round_worlds(parse_world_spec('train:10@999980'), 3)
 
 
 def test_dagger_goes_on_from_an_earlier_run_with_its_own_round_numbers(demonstrations, config, tmp_path):

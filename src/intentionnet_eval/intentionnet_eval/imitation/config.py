@@ -40,6 +40,7 @@ DEFAULTS: dict[str, Any] = {
     'evaluate': {'worlds': 'heldout', 'episodes_per_world': 1, 'localisation': 'odometry', 'seed': 7},
     'dagger': {
         'worlds': 'train:40@5000',
+        'fresh_worlds': True,                       # every round re-seeds the procedural worlds (new layouts)
         'rounds': 2,
         'episodes_per_round': 16,
         'expert_share': [0.5, 0.2],                 # per round: share of time the expert drives (beta)

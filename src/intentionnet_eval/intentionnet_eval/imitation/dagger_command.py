@@ -1,7 +1,7 @@
 """`intentionnet dagger`: run the current policy, let the expert label every frame, aggregate, retrain, evaluate.
 
-Round 0 trains on the given demonstrations (unless a checkpoint is given). Each later round drives
-DAgger worlds with a mixture (the expert's own command executed a share `beta` of the time, the
+Round 0 trains on the given demonstrations (unless a checkpoint is given). Each later round drives its own
+DAgger worlds (new layouts per round) with a mixture (the expert's own command executed a share `beta` of the time, the
 policy's otherwise; the expert's command is always the label), adds the new bags to every earlier
 one, rebuilds the dataset and continues training from the previous round's weights. Closed-loop
 success on the evaluation worlds is logged after every round; the round that drives best is kept.
@@ -13,10 +13,14 @@ import json
 import shutil
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from intentionnet_eval.imitation.generate_command import add_common_arguments, load_config, write_json
+
+if TYPE_CHECKING:
+    from intentionnet_eval.imitation.worlds import WorldSource
 
 
 class DaggerError(RuntimeError):
@@ -38,7 +42,9 @@ def register(subparsers) -> None:
                              '--checkpoint, and later rounds use their own worlds, seeds and expert shares')
     parser.add_argument('--rounds', type=int, default=None, help='DAgger rounds after round 0 (default: config)')
     parser.add_argument('--episodes-per-round', type=int, default=None, help='default from the config')
-    parser.add_argument('--worlds', default=None, help='worlds the policy drives to collect data (default: config)')
+    parser.add_argument('--worlds', default=None,
+                        help='worlds the policy drives to collect data (default: config); with dagger.fresh_worlds '
+                             'each round shifts their seeds to new layouts')
     parser.add_argument('--eval-worlds', default=None, help='worlds for closed-loop success (default: config)')
     parser.add_argument('--eval-episodes-per-world', type=int, default=None, help='default from the config')
     parser.add_argument('--epochs', type=int, default=None,
@@ -62,6 +68,7 @@ def run(args) -> int:
             'rounds': dagger['rounds'] if args.rounds is None else args.rounds,
             'episodes': args.episodes_per_round or dagger['episodes_per_round'],
             'worlds': parse_world_spec(args.worlds or dagger['worlds']),
+            'fresh_worlds': dagger['fresh_worlds'],
             'eval_worlds': parse_world_spec(args.eval_worlds or dagger['eval_worlds']),
             'eval_episodes': args.eval_episodes_per_world or dagger['eval_episodes_per_world'],
             'epochs': args.epochs, 'epochs_per_round': args.epochs_per_round, 'max_minutes': args.max_minutes,
@@ -145,7 +152,7 @@ def collect(config: dict[str, Any], plan: dict[str, Any], checkpoint: Path, out_
     from intentionnet_eval.imitation.generate_command import summarise_episodes
     from intentionnet_eval.imitation.runner import Job, run_jobs
 
-    sources = plan['worlds']
+    sources = round_worlds(plan['worlds'], round_index) if plan.get('fresh_worlds') else plan['worlds']
     jobs = [Job(index=i, source=sources[(round_index * plan['episodes'] + i) % len(sources)], route_kind='train',
                 seed=plan['seed'] + 1000 * round_index, config=config, driver='mixture', dart_scale=0.0,
                 expert_share=beta, out_dir=str(out_dir), policy_path=str(checkpoint))
@@ -154,6 +161,21 @@ def collect(config: dict[str, Any], plan: dict[str, Any], checkpoint: Path, out_
     summary = summarise_episodes(results)
     write_json(out_dir.parent / 'collected.json', {'summary': summary, 'episodes': results})
     return summary
+
+
+def round_worlds(sources: list[WorldSource], round_index: int) -> list[WorldSource]:
+    """A round's own procedural worlds: the spec's seeds shifted by round x count (floor plans stay as given).
+
+    Driving the same few layouts every round lets the policy learn them rather than the skill."""
+    from intentionnet_eval.imitation.worlds import HELDOUT_SEED_BASE, WorldError
+
+    shift = round_index * len(sources)
+    shifted = [source if source.map_yaml is not None else replace(source, seed=source.seed + shift)
+               for source in sources]
+    if any(source.map_yaml is None and source.seed >= HELDOUT_SEED_BASE for source in shifted):
+        raise WorldError(f'DAgger round {round_index}: fresh world seeds would reach the held-out range '
+                         f'({HELDOUT_SEED_BASE}); start the worlds spec at a lower seed or use fewer worlds')
+    return shifted
 
 
 def retrain(config: dict[str, Any], plan: dict[str, Any], bags: list[Path], folder: Path,

@@ -75,6 +75,7 @@ class EpisodeResult:
     estimated_xy: np.ndarray
     commands: np.ndarray
     bag: str | None = None
+    events: list[dict[str, Any]] = field(default_factory=list)   # one per intervention: where, why, doing what
 
     def metrics(self):
         """The project's RunMetrics of this episode (jerk on the executed commands, drift at the end)."""
@@ -94,7 +95,7 @@ class EpisodeResult:
                 'intentions': self.intention_counts, 'mean_jerk': round(metrics.mean_jerk, 4),
                 'interventions_per_100m': round(100.0 * self.interventions / max(self.route_length_m, 1e-6), 3),
                 'final_drift_m': None if metrics.final_drift_m is None else round(metrics.final_drift_m, 3),
-                'bag': self.bag}
+                'bag': self.bag, 'interventions_log': self.events}
 
 
 class _OdometryLocaliser:
@@ -186,6 +187,7 @@ class Episode:
             log.collisions += int(info.collision)
             reset_pose = monitor.update(info.time, info.pose, info.collision)
             if reset_pose is not None and not at_goal:
+                log.events.append(self._event(info, word, executed, expert))
                 # Back onto the route just ahead of the progress made (the monitor's global nearest point
                 # could jump to a later stretch that passes close by, skipping part of the route).
                 resume_s = expert.progress_m + monitor.policy.resume_ahead_m
@@ -199,6 +201,17 @@ class Episode:
                 clock_offset += TELEPORT_GAP_S
         return log.result(self.world.name, route, monitor.count, self.sim.time, time.monotonic() - wall_start,
                           reached=stop_left < s.stop_hold_s)
+
+    def _event(self, info, word: str, executed: tuple[float, float], expert: ExpertDriver) -> dict[str, Any]:
+        """Why the operator stepped in (a contact or being stuck), and what the robot was told and doing."""
+        on_route = expert.route_pose(expert.progress_m)
+        route_point = np.array([[on_route.x, on_route.y]])
+        return {'t': round(info.time, 1), 'x': round(info.pose.x, 2), 'y': round(info.pose.y, 2),
+                'cause': (info.contact or 'wall') if info.collision else 'stuck', 'word': word,
+                'linear_mps': round(float(executed[0]), 2), 'angular_radps': round(float(executed[1]), 2),
+                'route_s_m': round(expert.progress_m, 1),
+                'off_route_m': round(math.hypot(info.pose.x - on_route.x, info.pose.y - on_route.y), 2),
+                'route_clearance_m': round(float(self.sampler.clearance_at(route_point)[0]), 2)}
 
     def _act(self, policy, images, lpe, word: str, estimate: Pose2D, route: RoutePlan, dt: float):
         """The driving controller's command: a learned policy sees the cameras, a baseline the route and scan."""
@@ -253,6 +266,7 @@ class _Log:
         self.commands: list[tuple[float, float]] = []
         self.words: dict[str, int] = {}
         self.collisions = 0
+        self.events: list[dict[str, Any]] = []
 
     def add(self, t: float, pose: Pose2D, estimate: Pose2D, command: tuple[float, float], word: str) -> None:
         """One step."""
@@ -271,7 +285,8 @@ class _Log:
         return EpisodeResult(world, route.length_m, route.turns, reached and interventions == 0, reached,
                              interventions, self.collisions, len(self.times), sim_time, wall_time, driven,
                              dict(sorted(self.words.items())), np.asarray(self.times), true_xy,
-                             np.asarray(self.estimated_xy).reshape(-1, 2), np.asarray(self.commands).reshape(-1, 2))
+                             np.asarray(self.estimated_xy).reshape(-1, 2), np.asarray(self.commands).reshape(-1, 2),
+                             events=list(self.events))
 
 
 def make_sim(world: World, sim_config: dict[str, Any], seed: int):

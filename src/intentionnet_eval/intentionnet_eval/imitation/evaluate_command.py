@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import sys
 from pathlib import Path
 from typing import Any
@@ -119,7 +120,20 @@ def aggregate(results: list[dict[str, Any]]) -> dict[str, Any]:
         'mean_speed_mps': round(sum(r['driven_m'] for r in results) / max(sim_time, 1e-6), 3),
         'route_km': round(route_m / 1000.0, 3),
         'mean_final_drift_m': round(sum(drifts) / len(drifts), 3) if drifts else None,
+        **intervention_breakdown([e for r in results for e in r.get('interventions_log', [])]),
     }
+
+
+def intervention_breakdown(events: list[dict[str, Any]]) -> dict[str, dict[str, int]]:
+    """Interventions counted by cause (what was hit, or stuck) and by the word being followed: where to look."""
+    def count(key) -> dict[str, int]:
+        totals: dict[str, int] = {}
+        for event in events:
+            totals[key(event)] = totals.get(key(event), 0) + 1
+        return dict(sorted(totals.items(), key=lambda item: -item[1]))
+
+    return {'interventions_by_cause': count(lambda e: re.sub(r'_\d+$', '', e['cause'])),
+            'interventions_by_word': count(lambda e: e['word'])}
 
 
 def table(report: dict[str, Any]) -> str:
@@ -131,6 +145,11 @@ def table(report: dict[str, Any]) -> str:
         lines.append(f'{name[:23]:<24}{row["success_rate"]:>9.0%}{row["interventions_per_100m"]:>13.2f}'
                      f'{row["collisions"]:>12d}{row["mean_jerk"]:>8.2f}{row["mean_speed_mps"]:>7.2f}'
                      f'{row["route_km"]:>7.2f}')
+    for name, row in report['controllers'].items():
+        if row.get('interventions'):
+            causes = ', '.join(f'{k} {v}' for k, v in row['interventions_by_cause'].items())
+            words = ', '.join(f'{k} {v}' for k, v in row['interventions_by_word'].items())
+            lines.append(f'{name[:23]}: interventions by cause: {causes}; by word: {words}')
     return '\n'.join(lines)
 
 

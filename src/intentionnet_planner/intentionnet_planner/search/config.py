@@ -27,7 +27,7 @@ class PlannerConfig:
     progress_window_m: float = 8.0
     off_route_distance_m: float = 3.0
     off_route_distance_gps_m: float = 12.0
-    off_route_updates: int = 5
+    off_route_updates: int = 20
 
     @property
     def influence_radius_range(self) -> tuple[float, float]:

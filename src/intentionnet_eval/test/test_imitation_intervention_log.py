@@ -1,0 +1,55 @@
+"""Every intervention of an episode is logged with its cause and what the robot was told and doing."""
+
+from __future__ import annotations
+
+import pytest
+
+from intentionnet_eval.imitation import runner
+from intentionnet_eval.imitation.config import load_imitation_config
+from intentionnet_eval.imitation.evaluate_command import aggregate
+from intentionnet_eval.imitation.runner import Job, run_job
+from intentionnet_eval.imitation.worlds import parse_world_spec
+
+
+class StraightAhead:
+    """A 'policy' that ignores the cameras and walks straight: it must hit the first wall at a turn."""
+
+    intention_kind = 'dlm'
+
+    def reset(self) -> None:
+        """No state to clear."""
+
+    def step(self, images, word: str) -> tuple[float, float]:
+        """Full speed ahead, whatever the word."""
+        return 0.8, 0.0
+
+
+@pytest.fixture(scope='module')
+def result() -> dict:
+    """One short corridor route driven by StraightAhead."""
+    config = load_imitation_config(None)
+    config['sim'] = {'image_width': 16, 'image_height': 16}
+    config['routes']['eval'] = {'min_length_m': 20.0, 'max_length_m': 40.0, 'min_turns': 1}
+    patch = pytest.MonkeyPatch()
+    patch.setattr(runner, '_policy', lambda job: StraightAhead())
+    try:
+        return run_job(Job(index=0, source=parse_world_spec('corridors:1@3')[0], route_kind='eval', seed=2,
+                           config=config, driver='policy', dart_scale=0.0))
+    finally:
+        patch.undo()
+
+
+def test_each_intervention_has_an_entry_saying_why(result):
+    events = result['interventions_log']
+    assert result['interventions'] > 0 and len(events) == result['interventions']
+    assert {e['cause'] for e in events} <= {'wall', 'stuck'} | {e['cause'] for e in events if '_' in e['cause']}
+    assert all(e['word'] in ('forward', 'left', 'right', 'stop') for e in events)
+    assert all(e['linear_mps'] == 0.8 and e['angular_radps'] == 0.0 for e in events)
+    progress = [e['route_s_m'] for e in events]
+    assert progress == sorted(progress) and all(e['route_clearance_m'] > 0.0 for e in events)
+
+
+def test_the_evaluation_row_counts_interventions_by_cause_and_word(result):
+    row = aggregate([result, {**result, 'interventions_log': []}])
+    assert sum(row['interventions_by_cause'].values()) == result['interventions']
+    assert sum(row['interventions_by_word'].values()) == result['interventions']

@@ -24,7 +24,7 @@ evaluate:
   seed: 7
 dagger:
   worlds: train:40@5000      # DAgger drives its own training worlds, never the held-out set
-  fresh_worlds: true         # each round shifts those seeds by round x 40: new layouts every round
+  fresh_worlds: true         # each round shifts those seeds by round x their count: new layouts
   rounds: 2
   episodes_per_round: 16
   expert_share: [0.5, 0.3, 0.2, 0.1]   # beta of rounds 1, 2, ...: the expert's command executed this share of the time

@@ -152,7 +152,7 @@ def collect(config: dict[str, Any], plan: dict[str, Any], checkpoint: Path, out_
     from intentionnet_eval.imitation.generate_command import summarise_episodes
     from intentionnet_eval.imitation.runner import Job, run_jobs
 
-    sources = round_worlds(plan['worlds'], round_index) if plan.get('fresh_worlds') else plan['worlds']
+    sources = round_worlds(plan['worlds'], round_index) if plan['fresh_worlds'] else plan['worlds']
     jobs = [Job(index=i, source=sources[(round_index * plan['episodes'] + i) % len(sources)], route_kind='train',
                 seed=plan['seed'] + 1000 * round_index, config=config, driver='mixture', dart_scale=0.0,
                 expert_share=beta, out_dir=str(out_dir), policy_path=str(checkpoint))
@@ -172,7 +172,7 @@ def round_worlds(sources: list[WorldSource], round_index: int) -> list[WorldSour
     shift = round_index * len(sources)
     shifted = [source if source.map_yaml is not None else replace(source, seed=source.seed + shift)
                for source in sources]
-    if any(source.map_yaml is None and source.seed >= HELDOUT_SEED_BASE for source in shifted):
+    if any(source.map_yaml is None and source.heldout for source in shifted):
         raise WorldError(f'DAgger round {round_index}: fresh world seeds would reach the held-out range '
                          f'({HELDOUT_SEED_BASE}); start the worlds spec at a lower seed or use fewer worlds')
     return shifted

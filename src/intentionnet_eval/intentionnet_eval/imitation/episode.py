@@ -206,8 +206,10 @@ class Episode:
         """Why the operator stepped in (a contact or being stuck), and what the robot was told and doing."""
         on_route = expert.route_pose(expert.progress_m)
         route_point = np.array([[on_route.x, on_route.y]])
+        cause = (info.contact or 'wall') if info.collision else 'stuck'
+        obstacle = self.sim.world.obstacles.get(cause)
         return {'t': round(info.time, 1), 'x': round(info.pose.x, 2), 'y': round(info.pose.y, 2),
-                'cause': (info.contact or 'wall') if info.collision else 'stuck', 'word': word,
+                'cause': cause, 'kind': obstacle.kind if obstacle else cause, 'word': word,
                 'linear_mps': round(float(executed[0]), 2), 'angular_radps': round(float(executed[1]), 2),
                 'route_s_m': round(expert.progress_m, 1),
                 'off_route_m': round(math.hypot(info.pose.x - on_route.x, info.pose.y - on_route.y), 2),

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import json
-import re
 import sys
+from collections import Counter
 from pathlib import Path
 from typing import Any
 
@@ -125,15 +125,9 @@ def aggregate(results: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 def intervention_breakdown(events: list[dict[str, Any]]) -> dict[str, dict[str, int]]:
-    """Interventions counted by cause (what was hit, or stuck) and by the word being followed: where to look."""
-    def count(key) -> dict[str, int]:
-        totals: dict[str, int] = {}
-        for event in events:
-            totals[key(event)] = totals.get(key(event), 0) + 1
-        return dict(sorted(totals.items(), key=lambda item: -item[1]))
-
-    return {'interventions_by_cause': count(lambda e: re.sub(r'_\d+$', '', e['cause'])),
-            'interventions_by_word': count(lambda e: e['word'])}
+    """Interventions counted by cause (wall, the kind of furniture hit, or stuck) and by the word being followed."""
+    return {'interventions_by_cause': dict(Counter(e['kind'] for e in events).most_common()),
+            'interventions_by_word': dict(Counter(e['word'] for e in events).most_common())}
 
 
 def table(report: dict[str, Any]) -> str:

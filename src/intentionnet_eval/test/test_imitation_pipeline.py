@@ -13,7 +13,7 @@ from rosbags.highlevel import AnyReader
 
 from intentionnet_controller.dataset import build_dataset
 from intentionnet_eval.imitation.config import load_imitation_config
-from intentionnet_eval.imitation.dagger_command import round_worlds, run_dagger
+from intentionnet_eval.imitation.dagger_command import evaluation_key, round_worlds, run_dagger
 from intentionnet_eval.imitation.generate_command import generate
 from intentionnet_eval.imitation.worlds import WorldError, parse_world_spec
 
@@ -137,6 +137,12 @@ def test_dagger_goes_on_from_an_earlier_run_with_its_own_round_numbers(demonstra
     assert [entry['round'] for entry in later['rounds']] == [2, 3]
     evaluated, trained = later['rounds']
     assert 'training' not in evaluated and evaluated['checkpoint'] == str(checkpoint)
+    # The first run evaluated that very checkpoint the same way: its row is reused, not driven again.
+    assert evaluated['evaluation_reused_from'] == str((tmp_path / 'first' / 'dagger.json').resolve())
+    assert evaluated['closed_loop']['round_2'] == first['rounds'][0]['closed_loop']['round_0']
+    assert not (tmp_path / 'later' / 'round_2' / 'evaluation.json').exists()
+    assert (tmp_path / 'later' / 'round_3' / 'evaluation.json').is_file()
+    assert evaluation_key(checkpoint, {**plan, 'eval_episodes': 2}, config[1]) != evaluated['evaluation_key']
     shares = config[1]['dagger']['expert_share']
     assert trained['expert_share'] == shares[min(2, len(shares) - 1)]   # round 3's share, not round 1's
     assert (tmp_path / 'later' / 'round_3' / 'train' / 'last.pt').is_file()

@@ -4,11 +4,13 @@ Round 0 trains on the given demonstrations (unless a checkpoint is given). Each 
 DAgger worlds (new layouts per round) with a mixture (the expert's own command executed a share `beta` of the time, the
 policy's otherwise; the expert's command is always the label), adds the new bags to every earlier
 one, rebuilds the dataset and continues training from the previous round's weights. Closed-loop
-success on the evaluation worlds is logged after every round; the round that drives best is kept.
+success on the evaluation worlds is logged after every round; the round that drives best is kept. Going on
+from an earlier run's checkpoint reuses that run's evaluation of it when nothing it depends on has changed.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import shutil
 import sys
@@ -39,7 +41,8 @@ def register(subparsers) -> None:
                         help='start from this checkpoint instead of training round 0 (a run folder last.pt)')
     parser.add_argument('--first-round', type=int, default=0, metavar='K',
                         help='number of the first round, to go on with an earlier run: round K only evaluates '
-                             '--checkpoint, and later rounds use their own worlds, seeds and expert shares')
+                             '--checkpoint (or reuses its run\'s evaluation of it), and later rounds use their own '
+                             'worlds, seeds and expert shares')
     parser.add_argument('--rounds', type=int, default=None, help='DAgger rounds after round 0 (default: config)')
     parser.add_argument('--episodes-per-round', type=int, default=None, help='default from the config')
     parser.add_argument('--worlds', default=None,
@@ -127,17 +130,44 @@ def run_dagger(config: dict[str, Any], plan: dict[str, Any], bags: list[Path], o
         if round_index > first or checkpoint is None:
             previous, training = retrain(config, plan, all_bags, folder, previous, progress)
             entry['training'] = training
-        evaluation = evaluate({f'round_{round_index}': str(previous)}, plan['eval_worlds'], plan['eval_episodes'],
-                              config, config['evaluate']['seed'], plan['workers'],
-                              config['evaluate']['localisation'], progress)
-        entry.update(checkpoint=str(previous), bags=len(all_bags), closed_loop=evaluation['controllers'],
-                     minutes=round((time.monotonic() - started) / 60.0, 2))
+        key = evaluation_key(previous, plan, config)
+        row = earlier_evaluation(previous, key) if round_index == first else None
+        if row is None:
+            label = f'round_{round_index}'
+            evaluation = evaluate({label: str(previous)}, plan['eval_worlds'], plan['eval_episodes'], config,
+                                  config['evaluate']['seed'], plan['workers'], config['evaluate']['localisation'],
+                                  progress)
+            write_json(folder / 'evaluation.json', evaluation)   # every episode, with its interventions
+            row = evaluation['controllers'][label]
+        else:
+            entry['evaluation_reused_from'] = str(previous.resolve().parents[2] / 'dagger.json')
+        entry.update(checkpoint=str(previous), bags=len(all_bags), closed_loop={f'round_{round_index}': row},
+                     evaluation_key=key, minutes=round((time.monotonic() - started) / 60.0, 2))
         log['rounds'].append(entry)
         best = max(log['rounds'], key=lambda e: _score(e['closed_loop']))
         log['best_round'] = best['round']
         shutil.copyfile(best['checkpoint'], out_dir / 'best_closed_loop.pt')
         write_json(out_dir / 'dagger.json', log)
     return log
+
+
+def evaluation_key(checkpoint: Path, plan: dict[str, Any], config: dict[str, Any]) -> str:
+    """What a closed-loop evaluation depends on: the checkpoint's bytes, the worlds and every episode setting."""
+    setup = {'worlds': [source.name for source in plan['eval_worlds']], 'episodes_per_world': plan['eval_episodes'],
+             **{section: config[section] for section in ('evaluate', 'sim', 'episode', 'expert', 'planner', 'routes')}}
+    digest = hashlib.sha256(Path(checkpoint).read_bytes())
+    digest.update(json.dumps(setup, sort_keys=True, default=str).encode())
+    return digest.hexdigest()
+
+
+def earlier_evaluation(checkpoint: Path, key: str) -> dict[str, Any] | None:
+    """The closed-loop row the run that trained this checkpoint (RUN/round_K/train/last.pt) logged for it, if any."""
+    parents = Path(checkpoint).resolve().parents
+    log_path = parents[2] / 'dagger.json' if len(parents) > 2 else None
+    if log_path is None or not log_path.is_file():
+        return None
+    rounds = json.loads(log_path.read_text()).get('rounds', [])
+    return next((next(iter(e['closed_loop'].values())) for e in rounds if e.get('evaluation_key') == key), None)
 
 
 def _score(closed_loop: dict[str, Any]) -> tuple[float, float]:

@@ -103,3 +103,14 @@ def test_make_demo_writes_a_valid_site(tmp_path, capsys):
     assert 'site demo_campus with 3 floor plans and 10 Exits' in capsys.readouterr().out
     assert intentionnet_map('make-demo', '--out', tmp_path / 'campus') == 0  # rewrites in place
     assert sorted(p.name for p in tmp_path.iterdir()) == ['campus']
+
+
+def test_no_demo_path_runs_through_a_building():
+    from shapely.geometry import LineString, box
+
+    from intentionnet_planner.maplite.demo_campus import BUILDINGS, WAYS
+
+    blocks = {name: box(*bounds) for name, bounds in BUILDINGS}
+    crossings = [(tags.get('name', tags['highway']), name) for tags, points in WAYS if 'highway' in tags
+                 for name, block in blocks.items() if LineString(points).intersection(block).length > 0.0]
+    assert crossings == []

@@ -61,7 +61,7 @@ BUILDINGS: list[tuple[str, tuple[float, float, float, float]]] = [
     ('Lab', (0, 0, 60, 40)),
     ('Library', (80, 0, 130, 40)),
     ('Linkway', (60, 17.7, 80, 21.3)),
-    ('Hall C', (200, 100, 260, 160)),
+    ('Hall C', (175, 135, 225, 185)),   # north of the Diagonal, which passes its south-east corner 4.6 m off
     ('Gym D', (320, -100, 400, -50)),
     ('Dorm E', (-120, 100, -60, 180)),
 ]

@@ -9,7 +9,7 @@ from intentionnet_common.geometry import Pose2D
 from intentionnet_eval.imitation.config import load_imitation_config
 from intentionnet_eval.imitation.expert import DartConfig, DartNoise, ExpertDriver
 from intentionnet_eval.imitation.runner import Job, run_job
-from intentionnet_eval.imitation.worlds import heldout_worlds
+from intentionnet_eval.imitation.worlds import heldout_worlds, parse_world_spec
 
 
 @pytest.mark.parametrize('world', [0, -1], ids=['procedural', 'floorplan'])
@@ -50,3 +50,39 @@ def test_expert_turns_towards_the_route_and_slows_for_walls():
     for _ in range(30):
         v_slow, _ = cramped.command(Pose2D(2.0, 0.0, 0.0), 0.1)
     assert v_slow < 0.6 * v
+
+
+def person_at(x: float, y: float, radius: float = 0.25):
+    """A people_at function for one person standing at (x, y)."""
+    return lambda points: np.hypot(points[:, 0] - x, points[:, 1] - y) - radius
+
+
+def test_expert_gives_way_to_a_person_ahead_but_not_to_one_beside():
+    route = np.stack([np.linspace(0, 20, 81), np.zeros(81)], 1)
+    open_space = lambda points: np.full(len(points), 5.0)   # noqa: E731
+    speeds = {}
+    for where, person in {'none': None, 'ahead': person_at(3.5, 0.0), 'close': person_at(2.6, 0.1),
+                          'beside': person_at(3.5, 2.5)}.items():
+        driver = ExpertDriver(route, open_space, people_at=person)
+        for _ in range(40):
+            v, _ = driver.command(Pose2D(2.0, 0.0, 0.0), 0.1)
+        speeds[where] = v
+    assert speeds['beside'] == pytest.approx(speeds['none'], abs=1e-6)
+    assert speeds['ahead'] < 0.6 * speeds['none']
+    assert speeds['close'] < 0.02   # right in the way: stand and let them pass
+
+
+def test_expert_passes_people_walking_a_training_world_without_touching_them(monkeypatch):
+    from intentionnet_eval.imitation.episode import Episode
+
+    nearest = []
+    people_at = Episode._people_at
+    monkeypatch.setattr(Episode, '_people_at',
+                        lambda self, points: nearest.append(float(people_at(self, points).min())) or people_at(self,
+                                                                                                                points))
+    config = load_imitation_config(None)
+    source = parse_world_spec('halls:1@40002')[0]
+    result = run_job(Job(index=0, source=source, route_kind='train', seed=8, config=config, dart_scale=0.0))
+    assert result['success'], result
+    assert min(nearest) < 1.0   # the route met someone
+    assert not any(event['kind'] == 'pedestrian' for event in result['interventions_log'])

@@ -63,3 +63,16 @@ def test_turns_of_simple_polylines():
     corner = np.vstack([straight, np.stack([np.full(40, 20.0), np.linspace(0.25, 10, 40)], 1)])
     assert count_turns(straight) == 0
     assert count_turns(corner) == 1
+
+
+def test_training_worlds_have_people_walking_corridors_and_heldout_worlds_none():
+    a, b = draw_world('footpaths', 40003), draw_world('footpaths', 40003)
+    assert a.pedestrians and a.pedestrians == b.pedestrians
+    world = load_world(parse_world_spec('footpaths:1@40003')[0])
+    assert world.scenario['pedestrians'] == a.pedestrians
+    for person in a.pedestrians:
+        lane = np.linspace(*np.array(person['path']), 20)
+        assert RouteSampler(world.planning_grid, 0.0).clearance_at(lane).min() > 0.25   # touching no wall or furniture
+        assert 0.5 <= person['speed'] <= 1.1
+    heldout = load_world(parse_world_spec('heldout:1')[0])
+    assert heldout.scenario['pedestrians'] == [] and draw_world(heldout.source.kind, heldout.source.seed).pedestrians

@@ -141,7 +141,7 @@ class Episode:
         layer = self.world.name
         planned = assemble_route([RouteSegment(layer, 'intra', route.polyline)], self.planner_config)
         tracker = IntentionTracker(planned, self.planner_config)
-        expert = ExpertDriver(route.polyline, self.sampler.clearance_at, s.expert)
+        expert = ExpertDriver(route.polyline, self.sampler.clearance_at, s.expert, people_at=self._people_at)
         noise = DartNoise(s.dart, self.rng, s.dart_scale if s.driver == 'expert' else 0.0)
         monitor = InterventionMonitor(route.polyline, InterventionPolicy(stuck_time_s=s.stuck_time_s))
         start = Pose2D(float(route.polyline[0, 0]), float(route.polyline[0, 1]), _heading(route.polyline, 0))
@@ -214,6 +214,15 @@ class Episode:
                 'route_s_m': round(expert.progress_m, 1),
                 'off_route_m': round(math.hypot(info.pose.x - on_route.x, info.pose.y - on_route.y), 2),
                 'route_clearance_m': round(float(self.sampler.clearance_at(route_point)[0]), 2)}
+
+    def _people_at(self, points: np.ndarray) -> np.ndarray:
+        """Distance from world points to the nearest walking person's edge: what the operator sees move."""
+        people = [o for o in self.sim.world.obstacles.values() if o.path is not None and o.layer == self.world.name]
+        if not people:
+            return np.full(len(points), np.inf)
+        centres = np.array([(o.pose.x, o.pose.y) for o in people])
+        radii = np.array([o.size[1] / 2 for o in people])
+        return (np.linalg.norm(points[:, None, :] - centres[None], axis=2) - radii).min(axis=1)
 
     def _act(self, policy, images, lpe, word: str, estimate: Pose2D, route: RoutePlan, dt: float):
         """The driving controller's command: a learned policy sees the cameras, a baseline the route and scan."""

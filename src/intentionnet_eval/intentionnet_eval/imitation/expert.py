@@ -1,4 +1,5 @@
-"""The simulated teleoperator: pure pursuit on the route with speed regulation, wall avoidance and smooth commands.
+"""The simulated teleoperator: pure pursuit on the route with speed regulation, wall avoidance, giving way to people
+and smooth commands.
 
 The expert sees ground truth. `DartNoise` perturbs what is executed (DART: Laskey et al. 2017)
 while the expert's clean command stays the recorded label, so the data shows recoveries.
@@ -12,6 +13,8 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from intentionnet_common.geometry import Pose2D, wrap_angle
+
+AHEAD_POINTS = np.array([[0.6, 0.0], [1.0, 0.0], [1.4, 0.0]])   # body-frame points the expert checks ahead
 
 
 @dataclass(frozen=True)
@@ -29,6 +32,8 @@ class ExpertConfig:
     turn_in_place_rad: float = 1.0        # heading error beyond which the expert turns on the spot
     slow_clearance_m: float = 0.8         # closer to a wall than this: slow down
     stop_clearance_m: float = 0.35
+    people_slow_m: float = 1.2            # someone this close to the path just ahead: slow down ...
+    people_stop_m: float = 0.4            # ... and this close: stop and let them pass
     avoid_gain: float = 1.2               # rad/s per metre of left-right clearance difference
     avoid_within_m: float = 0.75
     accel_mps2: float = 0.8
@@ -47,10 +52,13 @@ class ExpertConfig:
 class ExpertDriver:
     """Follows a route polyline by pure pursuit; `command(...)` gives the clean (label) command."""
 
-    def __init__(self, route_xy: np.ndarray, clearance_at, config: ExpertConfig | None = None):
+    def __init__(self, route_xy: np.ndarray, clearance_at, config: ExpertConfig | None = None, people_at=None):
+        """`clearance_at(points)`: distance to the nearest wall or furniture; `people_at(points)`: to the nearest person
+        (they move, so they are not in the map)."""
         self.route = np.asarray(route_xy, float)
         self.config = config or ExpertConfig()
         self._clearance_at = clearance_at
+        self._people_at = people_at or (lambda points: np.full(len(points), np.inf))
         steps = np.linalg.norm(np.diff(self.route, axis=0), axis=1)
         self._s = np.concatenate([[0.0], np.cumsum(steps)])
         self._headings = np.arctan2(*np.diff(self.route, axis=0).T[::-1])
@@ -117,6 +125,7 @@ class ExpertDriver:
             v = 0.0
         else:
             v = max(v * math.cos(alpha) ** 2, cfg.min_mps) if distance_left > 0.3 else 0.0
+        v = min(v, self._people_speed(pose))
         curvature = 2.0 * math.sin(alpha) / lookahead
         w = max(v, 0.4) * curvature + self._avoidance(pose)
         if self.done(pose):
@@ -141,15 +150,22 @@ class ExpertDriver:
     def _clearance_speed(self, pose: Pose2D) -> float:
         """Slow down near walls and obstacles ahead."""
         cfg = self.config
-        ahead = self._clearance_at(self._body_points(pose, np.array([[0.6, 0.0], [1.0, 0.0], [1.4, 0.0]])))
+        ahead = self._clearance_at(self._body_points(pose, AHEAD_POINTS))
         closest = float(ahead.min())
         share = (closest - cfg.stop_clearance_m) / max(cfg.slow_clearance_m - cfg.stop_clearance_m, 1e-6)
         return cfg.cruise_mps * float(np.clip(share, 0.3, 1.0))
 
-    def _avoidance(self, pose: Pose2D) -> float:
-        """Turn away from the nearer side wall when the body's front corners get close."""
+    def _people_speed(self, pose: Pose2D) -> float:
+        """Give way: slower as someone comes close to the path just ahead, standing still when they are at it."""
         cfg = self.config
-        left, right = self._clearance_at(self._body_points(pose, np.array([[0.5, 0.3], [0.5, -0.3]])))
+        person = float(self._people_at(self._body_points(pose, AHEAD_POINTS)).min())
+        return cfg.cruise_mps * float(np.clip((person - cfg.people_stop_m) / cfg.people_slow_m, 0.0, 1.0))
+
+    def _avoidance(self, pose: Pose2D) -> float:
+        """Turn away from the nearer side (wall or person) when the body's front corners get close."""
+        cfg = self.config
+        corners = self._body_points(pose, np.array([[0.5, 0.3], [0.5, -0.3]]))
+        left, right = np.minimum(self._clearance_at(corners), self._people_at(corners))
         if min(left, right) > cfg.avoid_within_m:
             return 0.0
         return cfg.avoid_gain * float(np.clip(left - right, -0.5, 0.5))

@@ -2,8 +2,8 @@
 
 A world is a lattice of corridor junctions (3- and 4-way where extra edges join the spanning
 tree) with features drawn per kind: rooms behind doors, open halls with pillars, outdoor
-footpaths at free angles with plazas, stairs landings (dead-end alcoves), and box obstacles.
-Training seeds and held-out seeds never overlap, so no held-out world is ever trained on.
+footpaths at free angles with plazas, stairs landings (dead-end alcoves), furniture, and people walking up
+and down corridors. Training seeds and held-out seeds never overlap, so no held-out world is ever trained on.
 """
 
 from __future__ import annotations
@@ -63,6 +63,7 @@ class Layout:
     origin: tuple[float, float] = (0.0, 0.0)
     junctions: list[tuple[float, float]] = field(default_factory=list)
     obstacles: list[dict] = field(default_factory=list)   # scenario entries: furniture the simulator draws
+    pedestrians: list[dict] = field(default_factory=list)  # scenario entries: people walking a path
 
 
 @dataclass(frozen=True)
@@ -78,15 +79,18 @@ class _Style:
     plaza_p: float
     landing_p: float
     boxes_per_100m: float
+    pedestrian_p: float        # share of corridors with someone walking up and down them
 
 
 _STYLES = {
-    'corridors': _Style((9, 14), (2.0, 3.0), 0.0, 0.35, 0.0, 0.0, 0.0, 0.25, 2.0),
-    'offices': _Style((10, 14), (2.0, 2.6), 0.0, 0.25, 0.6, 0.0, 0.0, 0.1, 2.0),
-    'halls': _Style((11, 15), (2.4, 3.0), 0.0, 0.3, 0.1, 0.4, 0.0, 0.1, 3.0),
-    'footpaths': _Style((10, 16), (2.0, 2.8), 3.0, 0.3, 0.0, 0.0, 0.35, 0.0, 2.0),
-    'mixed': _Style((9, 15), (2.0, 3.0), 1.5, 0.3, 0.3, 0.2, 0.15, 0.15, 2.5),
+    'corridors': _Style((9, 14), (2.0, 3.0), 0.0, 0.35, 0.0, 0.0, 0.0, 0.25, 2.0, 0.15),
+    'offices': _Style((10, 14), (2.0, 2.6), 0.0, 0.25, 0.6, 0.0, 0.0, 0.1, 2.0, 0.15),
+    'halls': _Style((11, 15), (2.4, 3.0), 0.0, 0.3, 0.1, 0.4, 0.0, 0.1, 3.0, 0.25),
+    'footpaths': _Style((10, 16), (2.0, 2.8), 3.0, 0.3, 0.0, 0.0, 0.35, 0.0, 2.0, 0.3),
+    'mixed': _Style((9, 15), (2.0, 3.0), 1.5, 0.3, 0.3, 0.2, 0.15, 0.15, 2.5, 0.2),
 }
+PEDESTRIAN_SPEED_MPS = (0.5, 1.1)
+PEDESTRIAN_WALL_GAP_M = 0.1    # people keep to one side of a corridor, this close to the wall
 
 
 def parse_world_spec(spec: str) -> list[WorldSource]:
@@ -157,8 +161,9 @@ def draw_world(kind: str, seed: int) -> Layout:
     extent = nodes.max(axis=0) + 8.0
     shape = (int(math.ceil(extent[1] / RESOLUTION_M)), int(math.ceil(extent[0] / RESOLUTION_M)))
     free = np.zeros(shape, np.uint8)
-    for a, b in edges:
-        _carve_segment(free, nodes[a], nodes[b], rng.uniform(*style.width))
+    widths = [float(rng.uniform(*style.width)) for _ in edges]
+    for (a, b), width in zip(edges, widths, strict=True):
+        _carve_segment(free, nodes[a], nodes[b], width)
     degree = np.bincount(np.array(edges).ravel(), minlength=len(nodes))
     for index, point in enumerate(nodes):
         _decorate_node(free, point, degree[index], style, rng)
@@ -167,8 +172,11 @@ def draw_world(kind: str, seed: int) -> Layout:
     free[:, [0, -1]] = 0
     walls = free.astype(bool)
     obstacles = _place_furniture(free, style, rng)
+    # Their own random stream: adding people leaves every layout and its furniture as it was.
+    corridors = list(zip(edges, widths, strict=True))
+    pedestrians = _place_pedestrians(free, nodes, corridors, style, np.random.default_rng([seed, 1]))
     junctions = [tuple(map(float, nodes[i])) for i in range(len(nodes)) if degree[i] >= 3]
-    return Layout(walls, RESOLUTION_M, (0.0, 0.0), junctions, obstacles)
+    return Layout(walls, RESOLUTION_M, (0.0, 0.0), junctions, obstacles, pedestrians)
 
 
 def _lattice(style: _Style, rng: np.random.Generator) -> tuple[np.ndarray, list[tuple[int, int]]]:
@@ -286,6 +294,34 @@ def _place_furniture(free: np.ndarray, style: _Style, rng: np.random.Generator) 
     return placed
 
 
+def _place_pedestrians(free: np.ndarray, nodes: np.ndarray, corridors: list[tuple[tuple[int, int], float]],
+                       style: _Style, rng: np.random.Generator) -> list[dict]:
+    """People walking up and down corridors on one side, so a Spot can pass them on the other."""
+    radius = OBSTACLE_FOOTPRINTS['pedestrian'][1] / 2
+    clearance = cv2.distanceTransform(free, cv2.DIST_L2, 5) * RESOLUTION_M
+    walkers: list[dict] = []
+    for (a, b), width in corridors:
+        if rng.random() >= style.pedestrian_p:
+            continue
+        along = nodes[b] - nodes[a]
+        length = float(np.linalg.norm(along))
+        if length < 6.0:
+            continue
+        unit = along / length
+        side = np.array([-unit[1], unit[0]]) * rng.choice([-1.0, 1.0]) * (width / 2 - radius - PEDESTRIAN_WALL_GAP_M)
+        start, end = nodes[a] + unit * 2.0 + side, nodes[b] - unit * 2.0 + side
+        lane = start + (end - start) * np.linspace(0.0, 1.0, int(length / 0.25))[:, None]
+        cols, rows = np.round(lane / RESOLUTION_M).astype(int).T
+        inside = (rows >= 0) & (rows < free.shape[0]) & (cols >= 0) & (cols < free.shape[1])
+        if not inside.all() or (clearance[rows, cols] < radius + 0.1).any():   # furniture or a narrow stretch
+            continue
+        walkers.append({'name': f'pedestrian_{len(walkers)}',
+                        'path': [[round(float(v), 2) for v in start], [round(float(v), 2) for v in end]],
+                        'speed': round(float(rng.uniform(*PEDESTRIAN_SPEED_MPS)), 2),
+                        'colour': [round(float(c), 2) for c in rng.uniform(0.1, 0.8, 3)]})
+    return walkers
+
+
 def rasterise_obstacles(free: np.ndarray, obstacles: list[dict], resolution: float = RESOLUTION_M,
                         origin: tuple[float, float] = (0.0, 0.0)) -> None:
     """Mark scenario obstacles' footprints (with a 5 cm margin) as blocked cells, in place."""
@@ -306,7 +342,8 @@ def _passable_pieces(free: np.ndarray) -> int:
 
 @dataclass
 class World:
-    """A world ready to simulate: walls for the simulator, furniture as a scenario, and the grid the expert plans on."""
+    """A world ready to simulate: walls for the simulator, furniture and people as a scenario, and the grid the expert
+    plans on (furniture blocked; people move, so the expert watches them instead)."""
 
     source: WorldSource
     grid: object            # OccupancyMap of the walls (what SimWorld.from_grid extrudes)
@@ -334,4 +371,7 @@ def load_world(source: WorldSource, robot_radius: float = 0.35) -> World:
     rasterise_obstacles(blocked, layout.obstacles, layout.resolution, layout.origin)
     planning = OccupancyMap(map_id=source.name, resolution=layout.resolution, origin=layout.origin,
                             free=blocked.astype(bool), unknown=unknown, robot_radius=robot_radius)
-    return World(source, grid, planning, {'obstacles': layout.obstacles})
+    # Held-out worlds keep their fixed furniture-only scenes, so results stay comparable between releases;
+    # the scenario suite (Table 2) tests people in the way.
+    people = [] if source.heldout else layout.pedestrians
+    return World(source, grid, planning, {'obstacles': layout.obstacles, 'pedestrians': people})

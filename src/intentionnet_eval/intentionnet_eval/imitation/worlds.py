@@ -245,19 +245,28 @@ def _pillar_grid(centre: np.ndarray, half: np.ndarray, rng: np.random.Generator)
     return [centre + np.array([x, y]) for x in xs for y in ys if abs(x) > 1.6 or abs(y) > 1.6]
 
 
+def _pick_corridor_side(nodes: np.ndarray, a: int, b: int, p: float, min_length_m: float,
+                        rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, float] | None:
+    """With probability p, a corridor at least min_length_m long: its direction, a random side's normal, its length."""
+    if rng.random() >= p:
+        return None
+    along = nodes[b] - nodes[a]
+    length = float(np.linalg.norm(along))
+    if length < min_length_m:
+        return None
+    unit = along / length
+    return unit, np.array([-unit[1], unit[0]]) * rng.choice([-1.0, 1.0]), length
+
+
 def _add_rooms(free: np.ndarray, nodes: np.ndarray, edges: list[tuple[int, int]], style: _Style,
                rng: np.random.Generator) -> None:
     """Rooms beside corridors, each reached through one door about a metre wide."""
     for a, b in edges:
-        if rng.random() >= style.room_p:
+        picked = _pick_corridor_side(nodes, a, b, style.room_p, 8.0, rng)
+        if picked is None:
             continue
-        along = nodes[b] - nodes[a]
-        length = float(np.linalg.norm(along))
-        if length < 8.0:
-            continue
-        unit = along / length
-        normal = np.array([-unit[1], unit[0]]) * rng.choice([-1.0, 1.0])
-        mid = nodes[a] + along * rng.uniform(0.4, 0.6)
+        unit, normal, length = picked
+        mid = nodes[a] + unit * length * rng.uniform(0.4, 0.6)
         depth, span = rng.uniform(3.0, 4.5), min(rng.uniform(3.5, 5.5), length - 4.0)
         wall = 1.5 + 0.3
         room_centre = mid + normal * (wall + depth / 2)
@@ -301,14 +310,11 @@ def _place_pedestrians(free: np.ndarray, nodes: np.ndarray, corridors: list[tupl
     clearance = cv2.distanceTransform(free, cv2.DIST_L2, 5) * RESOLUTION_M
     walkers: list[dict] = []
     for (a, b), width in corridors:
-        if rng.random() >= style.pedestrian_p:
+        picked = _pick_corridor_side(nodes, a, b, style.pedestrian_p, 6.0, rng)
+        if picked is None:
             continue
-        along = nodes[b] - nodes[a]
-        length = float(np.linalg.norm(along))
-        if length < 6.0:
-            continue
-        unit = along / length
-        side = np.array([-unit[1], unit[0]]) * rng.choice([-1.0, 1.0]) * (width / 2 - radius - PEDESTRIAN_WALL_GAP_M)
+        unit, normal, length = picked
+        side = normal * (width / 2 - radius - PEDESTRIAN_WALL_GAP_M)
         start, end = nodes[a] + unit * 2.0 + side, nodes[b] - unit * 2.0 + side
         lane = start + (end - start) * np.linspace(0.0, 1.0, int(length / 0.25))[:, None]
         cols, rows = np.round(lane / RESOLUTION_M).astype(int).T

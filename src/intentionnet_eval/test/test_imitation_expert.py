@@ -21,6 +21,7 @@ def test_expert_completes_a_heldout_route(world):
     assert result['success'], result
     assert result['interventions'] == 0 and result['collisions'] == 0
     assert result['driven_m'] > 0.9 * result['route_length_m']
+    assert result['final_goal_distance_m'] < config['episode']['goal_radius_m']
     assert result['intentions'].get('stop', 0) > 0 and result['intentions'].get('forward', 0) > 0
 
 

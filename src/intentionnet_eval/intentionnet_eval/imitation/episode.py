@@ -76,6 +76,7 @@ class EpisodeResult:
     commands: np.ndarray
     bag: str | None = None
     events: list[dict[str, Any]] = field(default_factory=list)   # one per intervention: where, why, doing what
+    final_goal_distance_m: float | None = None                   # where it ended: short of the goal, or at it
 
     def metrics(self):
         """The project's RunMetrics of this episode (jerk on the executed commands, drift at the end)."""
@@ -95,7 +96,8 @@ class EpisodeResult:
                 'intentions': self.intention_counts, 'mean_jerk': round(metrics.mean_jerk, 4),
                 'interventions_per_100m': round(100.0 * self.interventions / max(self.route_length_m, 1e-6), 3),
                 'final_drift_m': None if metrics.final_drift_m is None else round(metrics.final_drift_m, 3),
-                'bag': self.bag, 'interventions_log': self.events}
+                'final_goal_distance_m': self.final_goal_distance_m, 'bag': self.bag,
+                'interventions_log': self.events}
 
 
 class _OdometryLocaliser:
@@ -293,11 +295,12 @@ class _Log:
         true_xy = np.asarray(self.true_xy).reshape(-1, 2)
         steps = np.linalg.norm(np.diff(true_xy, axis=0), axis=1) if len(true_xy) > 1 else np.zeros(0)
         driven = float(steps[steps < 1.0].sum())   # teleports are not driving
+        end = round(float(np.linalg.norm(true_xy[-1] - route.polyline[-1])), 2) if len(true_xy) else None
         return EpisodeResult(world, route.length_m, route.turns, reached and interventions == 0, reached,
                              interventions, self.collisions, len(self.times), sim_time, wall_time, driven,
                              dict(sorted(self.words.items())), np.asarray(self.times), true_xy,
                              np.asarray(self.estimated_xy).reshape(-1, 2), np.asarray(self.commands).reshape(-1, 2),
-                             events=list(self.events))
+                             events=list(self.events), final_goal_distance_m=end)
 
 
 def make_sim(world: World, sim_config: dict[str, Any], seed: int):

@@ -120,3 +120,15 @@ def test_bad_input_fails_clearly(floor_plan, sim):
         sim.reset(floor_plan.map_id, Pose2D(10.0, 2.0, 0.0))
     with pytest.raises(ValueError, match='kind "sofa"'):
         SimWorld.from_grid(floor_plan, scenario={'obstacles': [{'kind': 'sofa', 'position': [1, 1]}]})
+
+
+def test_open_ground_has_paving_where_the_mask_says_grass_elsewhere_and_no_ceiling(floor_plan):
+    paved = np.zeros_like(floor_plan.free)
+    paved[55:65, 10:150] = True   # a 1 m wide path along y = 6 m
+    open_world = SimWorld.from_grid(floor_plan, seed=4, indoor=False, walkways=paved)
+    down, up = np.array([0.0, 0.0, -1.0]), np.array([0.0, 0.0, 1.0])
+    on_path = _ray_distance(open_world, np.array([3.0, 6.0, 1.0]), down)
+    on_grass = _ray_distance(open_world, np.array([3.0, 7.5, 1.0]), down)
+    assert on_path == pytest.approx(0.995, abs=1e-3) and on_grass == pytest.approx(1.0, abs=1e-3)
+    assert _ray_distance(open_world, np.array([3.0, 6.0, 1.0]), up) == -1   # sky, not a ceiling
+    assert _ray_distance(SimWorld.from_grid(floor_plan, seed=4), np.array([3.0, 6.0, 1.0]), up) > 0

@@ -87,3 +87,10 @@ def test_expert_passes_people_walking_a_training_world_without_touching_them(mon
     assert result['success'], result
     assert min(nearest) < 1.0   # the route met someone
     assert not any(event['kind'] == 'pedestrian' for event in result['interventions_log'])
+
+
+def test_expert_keeps_to_the_paths_of_a_park():
+    config = load_imitation_config(None)
+    result = run_job(Job(index=0, source=parse_world_spec('parks:1@40006')[0], route_kind='train', seed=3,
+                         config=config, dart_scale=0.0))
+    assert result['success'] and result['interventions'] == 0, result   # leaving the paving would be one

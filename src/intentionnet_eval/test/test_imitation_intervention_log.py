@@ -24,19 +24,31 @@ class StraightAhead:
         return 0.8, 0.0
 
 
-@pytest.fixture(scope='module')
-def result() -> dict:
-    """One short corridor route driven by StraightAhead."""
+def straight_ahead_on(world_spec: str) -> dict:
+    """One short route of the world driven by StraightAhead."""
     config = load_imitation_config(None)
     config['sim'] = {'image_width': 16, 'image_height': 16}
     config['routes']['eval'] = {'min_length_m': 20.0, 'max_length_m': 40.0, 'min_turns': 1}
     patch = pytest.MonkeyPatch()
     patch.setattr(runner, '_policy', lambda job: StraightAhead())
     try:
-        return run_job(Job(index=0, source=parse_world_spec('corridors:1@3')[0], route_kind='eval', seed=2,
+        return run_job(Job(index=0, source=parse_world_spec(world_spec)[0], route_kind='eval', seed=2,
                            config=config, driver='policy', dart_scale=0.0))
     finally:
         patch.undo()
+
+
+@pytest.fixture(scope='module')
+def result() -> dict:
+    """A corridor route: StraightAhead hits the walls."""
+    return straight_ahead_on('corridors:1@3')
+
+
+def test_on_open_ground_straying_off_the_path_is_the_intervention():
+    park = straight_ahead_on('parks:1@40005')
+    causes = {e['cause'] for e in park['interventions_log']}
+    assert park['interventions'] > 0 and 'off_path' in causes
+    assert all(e['off_route_m'] > 2.0 for e in park['interventions_log'] if e['cause'] == 'off_path')
 
 
 def test_each_intervention_has_an_entry_saying_why(result):

@@ -76,3 +76,23 @@ def test_training_worlds_have_people_walking_corridors_and_heldout_worlds_none()
         assert 0.5 <= person['speed'] <= 1.1
     heldout = load_world(parse_world_spec('heldout:1')[0])
     assert heldout.scenario['pedestrians'] == [] and draw_world(heldout.source.kind, heldout.source.seed).pedestrians
+
+
+def test_parks_are_paths_on_open_ground_with_buildings_kept_off_them():
+    import cv2
+
+    from intentionnet_eval.imitation.worlds import BUILDING_GAP_M, RESOLUTION_M
+
+    layout = draw_world('parks', 40005)
+    buildings = ~layout.free
+    buildings[[0, -1], :] = buildings[:, [0, -1]] = False   # the fence round the park
+    assert layout.walkways.mean() > 0.1 and buildings.any()
+    from_path = cv2.distanceTransform((~layout.walkways).astype(np.uint8), cv2.DIST_L2, 5) * RESOLUTION_M
+    assert from_path[buildings].min() >= BUILDING_GAP_M - RESOLUTION_M
+    world = load_world(parse_world_spec('parks:1@40005')[0])
+    assert np.array_equal(world.walkways, layout.walkways)
+    assert not (world.planning_grid.free & ~layout.walkways).any()   # routes keep to the paths
+    assert world.grid.free.mean() > 0.9                              # but nothing stops a robot leaving them
+    assert [s.name for s in parse_world_spec('heldout-parks:2')] == ['parks-1000010', 'parks-1000011']
+    assert not any(s.kind == 'parks' for s in parse_world_spec('heldout'))
+    assert 'parks' in {s.kind for s in parse_world_spec('train:6')}

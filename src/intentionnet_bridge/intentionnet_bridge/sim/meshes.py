@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 import shapely
 
@@ -116,3 +117,22 @@ def merge(meshes: list[MeshData]) -> MeshData:
     return MeshData(np.concatenate([mesh.vertices for mesh in meshes]),
                     np.concatenate([mesh.faces + offset for mesh, offset in zip(meshes, offsets, strict=True)]),
                     np.concatenate([mesh.texcoords for mesh in meshes]))
+
+
+def mask_polygons(mask: np.ndarray, resolution: float, origin: tuple[float, float]):
+    """The cells set in a grid mask (row 0 at the bottom) as shapely polygons with their holes, in metres."""
+    contours, hierarchy = cv2.findContours(mask.astype(np.uint8), cv2.RETR_CCOMP, cv2.CHAIN_APPROX_SIMPLE)
+    if not contours:
+        return shapely.MultiPolygon()
+
+    def metres(contour: np.ndarray) -> np.ndarray:
+        return (contour.reshape(-1, 2) + 0.5) * resolution + np.asarray(origin)
+
+    polygons = []
+    for index, contour in enumerate(contours):
+        if hierarchy[0][index][3] != -1 or len(contour) < 3:
+            continue   # a hole, taken with its outline below
+        holes = [metres(contours[h]) for h in range(len(contours))
+                 if hierarchy[0][h][3] == index and len(contours[h]) >= 3]
+        polygons.append(shapely.Polygon(metres(contour), holes).buffer(resolution / 2, join_style='mitre'))
+    return shapely.unary_union(polygons)

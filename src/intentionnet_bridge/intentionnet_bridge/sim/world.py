@@ -11,6 +11,7 @@ import numpy as np
 
 from intentionnet_bridge.sim.appearance import (
     FLOOR_STYLES,
+    GROUND_STYLES,
     WALL_STYLES,
     Lighting,
     Texture,
@@ -18,7 +19,7 @@ from intentionnet_bridge.sim.appearance import (
     make_texture,
 )
 from intentionnet_bridge.sim.collision import CollisionGrid, transform_points
-from intentionnet_bridge.sim.meshes import MeshData, extrude_segments, wall_segments
+from intentionnet_bridge.sim.meshes import MeshData, extrude_segments, flat_polygon, mask_polygons, wall_segments
 from intentionnet_bridge.sim.scenario import Obstacle, load_scenario
 from intentionnet_bridge.sim.sensors import GpsReference
 from intentionnet_common.config import merge_config
@@ -89,11 +90,14 @@ class SimWorld:
     # -- construction ----------------------------------------------------------------------------
     @classmethod
     def from_grid(cls, grid, seed: int = 0, scenario=None, config: dict[str, Any] | None = None,
-                  gps: GpsReference | tuple[float, float] | None = None, indoor: bool = True) -> SimWorld:
+                  gps: GpsReference | tuple[float, float] | None = None, indoor: bool = True,
+                  walkways: np.ndarray | None = None) -> SimWorld:
         """A one-layer world from an OccupancyMap (the layer is named after grid.map_id); fast enough per episode.
 
         `gps`: a GpsReference, or the (lat, lon) of the grid's origin for a flat local frame whose walls cause
-        multipath; without it the world has no GPS. `indoor` worlds never get a fix.
+        multipath; without it the world has no GPS. `indoor` worlds never get a fix. `walkways`: a mask of the
+        grid's cells that are paved: the world is then open ground (grass, paths, sky) with walls only where
+        the grid is blocked (buildings).
         """
         config = merge_config(WORLD_DEFAULTS, config or {}, 'world config')
         blocked = blocked_cells(grid)
@@ -105,7 +109,12 @@ class SimWorld:
             gps = GpsReference.flat(gps[0], gps[1], wall_distance(collision))
         world = cls({layer.id: layer}, config, seed, gps=gps)
         builder = WorldBuilder(world, np.random.default_rng(seed))
-        builder.add_floor_plan(layer, ceiling=config['ceiling'] and indoor)
+        if walkways is None:
+            builder.add_floor_plan(layer, ceiling=config['ceiling'] and indoor)
+        else:
+            builder.add_floor_plan(layer, ceiling=False, floor_styles={'grass': GROUND_STYLES['grass']})
+            builder.add_walkways(layer, walkways)
+            builder.add_sky(builder.rng)
         world._spec = builder.finish()
         world.finish(scenario, layer.id)
         return world
@@ -259,7 +268,7 @@ class WorldBuilder:
                                      pos=[pose.x, pose.y, z], quat=_yaw_quat(pose.yaw), material=material,
                                      contype=0, conaffinity=0)
 
-    def add_floor_plan(self, layer: Layer, ceiling: bool) -> None:
+    def add_floor_plan(self, layer: Layer, ceiling: bool, floor_styles: dict | None = None) -> None:
         """Walls, floor and ceiling of one floor plan, one mesh and one style per region."""
         grid, config = layer.collision, self.world.config
         segments = wall_segments(grid.blocked, grid.resolution, grid.origin, config['wall_tolerance_m'])
@@ -280,12 +289,19 @@ class WorldBuilder:
                 self.add_mesh(mesh, self.material(wall_texture, uniform=False), layer.to_world, layer.z)
                 cx0, cy0 = x0 + i * region, y0 + j * region
                 cx1, cy1 = min(cx0 + region, x1), min(cy0 + region, y1)
-                floor = self.material(make_texture(self.rng, FLOOR_STYLES, 'floor'), uniform=True)
+                floor = self.material(make_texture(self.rng, floor_styles or FLOOR_STYLES, 'floor'), uniform=True)
                 centre, size = ((cx0 + cx1) / 2, (cy0 + cy1) / 2), (cx1 - cx0, cy1 - cy0)
                 self.add_slab(centre, size, layer.z - 0.02, floor, layer.to_world)
                 if ceiling:
                     self.add_slab(centre, size, layer.z + config['wall_height_m'] + 0.02, ceiling_material,
                                   layer.to_world)
+
+    def add_walkways(self, layer: Layer, paved: np.ndarray) -> None:
+        """Paving on the grid cells of a mask, just above the ground."""
+        grid = layer.collision
+        paving = make_texture(self.rng, GROUND_STYLES, 'walkway', 'paving')
+        mesh = flat_polygon(mask_polygons(paved, grid.resolution, grid.origin), 0.005, paving.metres)
+        self.add_mesh(mesh, self.material(paving, uniform=False), layer.to_world, layer.z)
 
     def _add_robot(self) -> None:
         """The Spot-sized mocap body with its three cameras (left, center, right)."""

@@ -18,6 +18,7 @@ EPISODE_DEFAULTS: dict[str, Any] = {
     'stop_hold_s': 1.5,
     'goal_radius_m': 1.0,
     'stuck_time_s': 5.0,
+    'off_path_m': 2.0,
     'record_lpe': False,
     'lpe_size_px': 64,
     'lpe_width_m': 20.0,

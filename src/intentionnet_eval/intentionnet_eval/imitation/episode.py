@@ -1,8 +1,9 @@
 """One closed-loop episode in the simulator: who drives (expert, policy or a DAgger mix), who labels, what is recorded.
 
 The intention comes from the planner's IntentionTracker fed the true pose (an operator pressing
-buttons) or the drifting odometry anchored at the start (the robot on its own). A collision or
-5 s without progress is an intervention: the robot is put back on the route and goes on.
+buttons) or the drifting odometry anchored at the start (the robot on its own). A collision, 5 s
+without progress or, on open ground where no wall stops it, straying off the path is an intervention:
+the robot is put back on the route and goes on.
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ class EpisodeSettings:
     stop_hold_s: float = 1.5           # recorded standing still with `stop` at the goal
     goal_radius_m: float = 1.0
     stuck_time_s: float = 5.0
+    off_path_m: float = 2.0            # open ground: this far from the route is an intervention
     record_lpe: bool = False
     lpe_size_px: int = 64
     lpe_width_m: float = 20.0
@@ -187,9 +189,10 @@ class Episode:
                     break
             info = self.sim.step(*executed)
             log.collisions += int(info.collision)
-            reset_pose = monitor.update(info.time, info.pose, info.collision)
+            strayed = self.world.walkways is not None and _off_route_m(info.pose, expert) > s.off_path_m
+            reset_pose = monitor.update(info.time, info.pose, info.collision or strayed)
             if reset_pose is not None and not at_goal:
-                log.events.append(self._event(info, word, executed, expert))
+                log.events.append(self._event(info, word, executed, expert, strayed))
                 # Back onto the route just ahead of the progress made (the monitor's global nearest point
                 # could jump to a later stretch that passes close by, skipping part of the route).
                 resume_s = expert.progress_m + monitor.policy.resume_ahead_m
@@ -204,17 +207,19 @@ class Episode:
         return log.result(self.world.name, route, monitor.count, self.sim.time, time.monotonic() - wall_start,
                           reached=stop_left < s.stop_hold_s)
 
-    def _event(self, info, word: str, executed: tuple[float, float], expert: ExpertDriver) -> dict[str, Any]:
-        """Why the operator stepped in (a contact or being stuck), and what the robot was told and doing."""
+    def _event(self, info, word: str, executed: tuple[float, float], expert: ExpertDriver,
+               strayed: bool) -> dict[str, Any]:
+        """Why the operator stepped in (a contact, straying off the path, being stuck), and what the robot was told
+        and doing."""
         on_route = expert.route_pose(expert.progress_m)
         route_point = np.array([[on_route.x, on_route.y]])
-        cause = (info.contact or 'wall') if info.collision else 'stuck'
+        cause = (info.contact or 'wall') if info.collision else 'off_path' if strayed else 'stuck'
         obstacle = self.sim.world.obstacles.get(cause)
         return {'t': round(info.time, 1), 'x': round(info.pose.x, 2), 'y': round(info.pose.y, 2),
                 'cause': cause, 'kind': obstacle.kind if obstacle else cause, 'word': word,
                 'linear_mps': round(float(executed[0]), 2), 'angular_radps': round(float(executed[1]), 2),
                 'route_s_m': round(expert.progress_m, 1),
-                'off_route_m': round(math.hypot(info.pose.x - on_route.x, info.pose.y - on_route.y), 2),
+                'off_route_m': round(_off_route_m(info.pose, expert), 2),
                 'route_clearance_m': round(float(self.sampler.clearance_at(route_point)[0]), 2)}
 
     def _people_at(self, points: np.ndarray) -> np.ndarray:
@@ -249,6 +254,12 @@ class Episode:
         s = self.settings
         return render_lpe(self.world.grid, estimate, np.asarray(past[-200:]).reshape(-1, 2), route.polyline,
                           size_px=s.lpe_size_px, width_m=s.lpe_width_m)
+
+
+def _off_route_m(pose: Pose2D, expert: ExpertDriver) -> float:
+    """How far the robot is from the route where its progress along it has got to."""
+    on_route = expert.route_pose(expert.progress_m)
+    return math.hypot(pose.x - on_route.x, pose.y - on_route.y)
 
 
 def _is_lpe(policy) -> bool:
@@ -304,10 +315,11 @@ class _Log:
 
 
 def make_sim(world: World, sim_config: dict[str, Any], seed: int):
-    """A simulator on the world's walls and furniture, appearance drawn from the seed."""
+    """A simulator on the world's walls (or open ground) and furniture, appearance drawn from the seed."""
     from intentionnet_bridge.sim import SimWorld, SpotSim
 
-    sim_world = SimWorld.from_grid(world.grid, seed=seed, scenario=world.scenario or None)
+    sim_world = SimWorld.from_grid(world.grid, seed=seed, scenario=world.scenario or None,
+                                   indoor=world.walkways is None, walkways=world.walkways)
     return SpotSim(sim_world, {**sim_config, 'seed': seed})
 
 

@@ -33,7 +33,7 @@ class ExpertConfig:
     slow_clearance_m: float = 0.8         # closer to a wall than this: slow down
     stop_clearance_m: float = 0.35
     people_slow_m: float = 1.2            # someone this close to the path just ahead: slow down ...
-    people_stop_m: float = 0.4            # ... and this close: stop and let them pass
+    people_stop_m: float = 0.15           # ... and this close (in the way, not in their lane beside it): stop
     avoid_gain: float = 1.2               # rad/s per metre of left-right clearance difference
     avoid_within_m: float = 0.75
     accel_mps2: float = 0.8

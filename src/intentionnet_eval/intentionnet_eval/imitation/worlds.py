@@ -3,7 +3,9 @@
 A world is a lattice of corridor junctions (3- and 4-way where extra edges join the spanning
 tree) with features drawn per kind: rooms behind doors, open halls with pillars, outdoor
 footpaths at free angles with plazas, stairs landings (dead-end alcoves), furniture, and people walking up
-and down corridors. Training seeds and held-out seeds never overlap, so no held-out world is ever trained on.
+and down corridors. Parks are open ground: paved paths over grass with buildings between them and no walls
+to stop a robot that leaves the path. Training seeds and held-out seeds never overlap, so no held-out world
+is ever trained on.
 """
 
 from __future__ import annotations
@@ -15,9 +17,11 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-KINDS = ('corridors', 'offices', 'halls', 'footpaths', 'mixed')
+WALLED_KINDS = ('corridors', 'offices', 'halls', 'footpaths', 'mixed')
+KINDS = (*WALLED_KINDS, 'parks')
 HELDOUT_SEED_BASE = 1_000_000
-HELDOUT_PROCEDURAL = tuple((kind, HELDOUT_SEED_BASE + i) for i, kind in enumerate(KINDS * 2))
+HELDOUT_PROCEDURAL = tuple((kind, HELDOUT_SEED_BASE + i) for i, kind in enumerate(WALLED_KINDS * 2))
+HELDOUT_PARKS = tuple(('parks', HELDOUT_SEED_BASE + 10 + i) for i in range(3))   # `heldout-parks`, evaluated apart
 HELDOUT_FLOORPLANS = (
     'willow_navigation_stage/willow-full-0.05.yaml',
     'ipa_test_maps/office_a.yaml',
@@ -64,6 +68,7 @@ class Layout:
     junctions: list[tuple[float, float]] = field(default_factory=list)
     obstacles: list[dict] = field(default_factory=list)   # scenario entries: furniture the simulator draws
     pedestrians: list[dict] = field(default_factory=list)  # scenario entries: people walking a path
+    walkways: np.ndarray | None = None   # open ground: the paved cells (routes keep to them); None: walled world
 
 
 @dataclass(frozen=True)
@@ -88,7 +93,9 @@ _STYLES = {
     'halls': _Style((11, 15), (2.4, 3.0), 0.0, 0.3, 0.1, 0.4, 0.0, 0.1, 3.0, 0.25),
     'footpaths': _Style((10, 16), (2.0, 2.8), 3.0, 0.3, 0.0, 0.0, 0.35, 0.0, 2.0, 0.3),
     'mixed': _Style((9, 15), (2.0, 3.0), 1.5, 0.3, 0.3, 0.2, 0.15, 0.15, 2.5, 0.2),
+    'parks': _Style((12, 18), (2.0, 3.0), 3.0, 0.3, 0.0, 0.0, 0.3, 0.0, 1.5, 0.3),
 }
+BUILDING_GAP_M = 2.0           # parks: buildings keep this far from any path
 PEDESTRIAN_SPEED_MPS = (0.5, 1.1)
 PEDESTRIAN_WALL_GAP_M = 0.1    # people keep to one side of a corridor, this close to the wall
 
@@ -114,11 +121,12 @@ def parse_world_spec(spec: str) -> list[WorldSource]:
 
 
 def _heldout_item(item: str) -> list[WorldSource]:
-    """`heldout` (all of the evaluation set) or `heldout:N` (its first N worlds)."""
-    worlds = heldout_worlds()
-    _, _, count = item.partition(':')
-    if item != 'heldout' and not (item.startswith('heldout:') and count.isdigit() and int(count) >= 1):
-        raise WorldError(f'world spec item "{item}": expected heldout or heldout:N')
+    """`heldout` (all of the evaluation set) or `heldout:N` (its first N worlds); `heldout-parks[:N]` likewise."""
+    name, _, count = item.partition(':')
+    sets = {'heldout': heldout_worlds, 'heldout-parks': lambda: [WorldSource(k, s) for k, s in HELDOUT_PARKS]}
+    if name not in sets or (count and not (count.isdigit() and int(count) >= 1)):
+        raise WorldError(f'world spec item "{item}": expected heldout[:N] or heldout-parks[:N]')
+    worlds = sets[name]()
     return worlds[:int(count)] if count else worlds
 
 
@@ -157,26 +165,67 @@ def draw_world(kind: str, seed: int) -> Layout:
         raise WorldError(f'unknown world kind "{kind}" (known: {", ".join(KINDS)})')
     style = _STYLES[kind]
     rng = np.random.default_rng(seed)
-    nodes, edges = _lattice(style, rng)
-    extent = nodes.max(axis=0) + 8.0
-    shape = (int(math.ceil(extent[1] / RESOLUTION_M)), int(math.ceil(extent[0] / RESOLUTION_M)))
-    free = np.zeros(shape, np.uint8)
-    widths = [float(rng.uniform(*style.width)) for _ in edges]
-    for (a, b), width in zip(edges, widths, strict=True):
-        _carve_segment(free, nodes[a], nodes[b], width)
+    if kind == 'parks':
+        return _draw_park(style, rng, seed)
+    nodes, corridors, free = _network(style, rng)
+    edges = [edge for edge, _ in corridors]
     degree = np.bincount(np.array(edges).ravel(), minlength=len(nodes))
     for index, point in enumerate(nodes):
         _decorate_node(free, point, degree[index], style, rng)
     _add_rooms(free, nodes, edges, style, rng)
-    free[[0, -1], :] = 0
-    free[:, [0, -1]] = 0
+    _close_border(free)
     walls = free.astype(bool)
     obstacles = _place_furniture(free, style, rng)
     # Their own random stream: adding people leaves every layout and its furniture as it was.
-    corridors = list(zip(edges, widths, strict=True))
     pedestrians = _place_pedestrians(free, nodes, corridors, style, np.random.default_rng([seed, 1]))
-    junctions = [tuple(map(float, nodes[i])) for i in range(len(nodes)) if degree[i] >= 3]
-    return Layout(walls, RESOLUTION_M, (0.0, 0.0), junctions, obstacles, pedestrians)
+    return Layout(walls, RESOLUTION_M, (0.0, 0.0), _junctions(nodes, edges), obstacles, pedestrians)
+
+
+def _network(style: _Style, rng: np.random.Generator) -> tuple[np.ndarray, list[tuple[tuple[int, int], float]],
+                                                                 np.ndarray]:
+    """Junctions, corridors (edge, width) and the grid with the corridors carved free."""
+    nodes, edges = _lattice(style, rng)
+    extent = nodes.max(axis=0) + 8.0
+    free = np.zeros((int(math.ceil(extent[1] / RESOLUTION_M)), int(math.ceil(extent[0] / RESOLUTION_M))), np.uint8)
+    widths = [float(rng.uniform(*style.width)) for _ in edges]
+    for (a, b), width in zip(edges, widths, strict=True):
+        _carve_segment(free, nodes[a], nodes[b], width)
+    return nodes, list(zip(edges, widths, strict=True)), free
+
+
+def _close_border(grid: np.ndarray) -> None:
+    """Block the outermost cells, in place: every world is closed."""
+    grid[[0, -1], :] = 0
+    grid[:, [0, -1]] = 0
+
+
+def _junctions(nodes: np.ndarray, edges: list[tuple[int, int]]) -> list[tuple[float, float]]:
+    """Nodes where three or more corridors meet."""
+    degree = np.bincount(np.array(edges).ravel(), minlength=len(nodes))
+    return [tuple(map(float, nodes[i])) for i in range(len(nodes)) if degree[i] >= 3]
+
+
+def _draw_park(style: _Style, rng: np.random.Generator, seed: int) -> Layout:
+    """Paths over open grass with plazas at some junctions, buildings in the blocks between (kept off the paths)."""
+    nodes, corridors, paths = _network(style, rng)
+    for point in nodes:
+        if rng.random() < style.plaza_p:
+            cv2.circle(paths, _cell(point), int(rng.uniform(2.5, 4.5) / RESOLUTION_M), 1, thickness=-1)
+    _close_border(paths)
+    ground = np.ones_like(paths)
+    _close_border(ground)   # a fence round the park
+    from_path = cv2.distanceTransform(1 - paths, cv2.DIST_L2, 5) * RESOLUTION_M
+    room = np.argwhere(from_path > BUILDING_GAP_M + 2.0)   # where a building at least 2.8 m across fits
+    for _ in range(min(int(rng.integers(3, 9)), len(room))):
+        row, col = room[rng.integers(len(room))]
+        reach = min((from_path[row, col] - BUILDING_GAP_M) / math.sqrt(2), 8.0)
+        _carve_rect(ground, np.array([col, row]) * RESOLUTION_M, rng.uniform(0.6, 1.0, size=2) * reach, 0)
+    walkways = paths.astype(bool)
+    obstacles = _place_furniture(paths, style, rng)   # benches and bins at the path edges
+    pedestrians = _place_pedestrians(paths, nodes, corridors, style, np.random.default_rng([seed, 1]))
+    edges = [edge for edge, _ in corridors]
+    return Layout(ground.astype(bool), RESOLUTION_M, (0.0, 0.0), _junctions(nodes, edges), obstacles, pedestrians,
+                  walkways)
 
 
 def _lattice(style: _Style, rng: np.random.Generator) -> tuple[np.ndarray, list[tuple[int, int]]]:
@@ -355,6 +404,7 @@ class World:
     grid: object            # OccupancyMap of the walls (what SimWorld.from_grid extrudes)
     planning_grid: object   # the same with the furniture's footprints blocked
     scenario: dict
+    walkways: np.ndarray | None = None   # open ground: the paved cells of `grid` (the simulator draws paths on grass)
 
     @property
     def name(self) -> str:
@@ -373,11 +423,11 @@ def load_world(source: WorldSource, robot_radius: float = 0.35) -> World:
     unknown = np.zeros_like(layout.free)
     grid = OccupancyMap(map_id=source.name, resolution=layout.resolution, origin=layout.origin,
                         free=layout.free, unknown=unknown, robot_radius=robot_radius)
-    blocked = layout.free.astype(np.uint8)
-    rasterise_obstacles(blocked, layout.obstacles, layout.resolution, layout.origin)
+    drivable = (layout.free if layout.walkways is None else layout.walkways).astype(np.uint8)
+    rasterise_obstacles(drivable, layout.obstacles, layout.resolution, layout.origin)
     planning = OccupancyMap(map_id=source.name, resolution=layout.resolution, origin=layout.origin,
-                            free=blocked.astype(bool), unknown=unknown, robot_radius=robot_radius)
+                            free=drivable.astype(bool), unknown=unknown, robot_radius=robot_radius)
     # Held-out worlds keep their fixed furniture-only scenes, so results stay comparable between releases;
     # the scenario suite (Table 2) tests people in the way.
     people = [] if source.heldout else layout.pedestrians
-    return World(source, grid, planning, {'obstacles': layout.obstacles, 'pedestrians': people})
+    return World(source, grid, planning, {'obstacles': layout.obstacles, 'pedestrians': people}, layout.walkways)

@@ -78,9 +78,13 @@ def test_expert_passes_people_walking_a_training_world_without_touching_them(mon
 
     nearest = []
     people_at = Episode._people_at
-    monkeypatch.setattr(Episode, '_people_at',
-                        lambda self, points: nearest.append(float(people_at(self, points).min())) or people_at(self,
-                                                                                                                points))
+
+    def watched(self, points):
+        distances = people_at(self, points)
+        nearest.append(float(distances.min()))
+        return distances
+
+    monkeypatch.setattr(Episode, '_people_at', watched)
     config = load_imitation_config(None)
     source = parse_world_spec('halls:1@40002')[0]
     result = run_job(Job(index=0, source=source, route_kind='train', seed=8, config=config, dart_scale=0.0))

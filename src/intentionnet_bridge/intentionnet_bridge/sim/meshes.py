@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import cv2
 import numpy as np
 import shapely
 
@@ -121,18 +120,18 @@ def merge(meshes: list[MeshData]) -> MeshData:
 
 def mask_polygons(mask: np.ndarray, resolution: float, origin: tuple[float, float]):
     """The cells set in a grid mask (row 0 at the bottom) as shapely polygons with their holes, in metres."""
+    import cv2  # only open-ground worlds need it
+
     contours, hierarchy = cv2.findContours(mask.astype(np.uint8), cv2.RETR_CCOMP, cv2.CHAIN_APPROX_SIMPLE)
     if not contours:
         return shapely.MultiPolygon()
-
-    def metres(contour: np.ndarray) -> np.ndarray:
-        return (contour.reshape(-1, 2) + 0.5) * resolution + np.asarray(origin)
-
-    polygons = []
-    for index, contour in enumerate(contours):
-        if hierarchy[0][index][3] != -1 or len(contour) < 3:
-            continue   # a hole, taken with its outline below
-        holes = [metres(contours[h]) for h in range(len(contours))
-                 if hierarchy[0][h][3] == index and len(contours[h]) >= 3]
-        polygons.append(shapely.Polygon(metres(contour), holes).buffer(resolution / 2, join_style='mitre'))
-    return shapely.unary_union(polygons)
+    parents = hierarchy[0][:, 3]
+    rings = [(contour.reshape(-1, 2) + 0.5) * resolution + np.asarray(origin) if len(contour) >= 3 else None
+             for contour in contours]
+    holes: dict[int, list[np.ndarray]] = {}
+    for ring, parent in zip(rings, parents, strict=True):
+        if ring is not None and parent != -1:
+            holes.setdefault(int(parent), []).append(ring)
+    return shapely.unary_union([shapely.Polygon(ring, holes.get(index, [])).buffer(resolution / 2, join_style='mitre')
+                                for index, (ring, parent) in enumerate(zip(rings, parents, strict=True))
+                                if ring is not None and parent == -1])

@@ -131,8 +131,8 @@ def run_dagger(config: dict[str, Any], plan: dict[str, Any], bags: list[Path], o
             previous, training = retrain(config, plan, all_bags, folder, previous, progress)
             entry['training'] = training
         key = evaluation_key(previous, plan, config)
-        row = earlier_evaluation(previous, key) if round_index == first else None
-        if row is None:
+        earlier = earlier_evaluation(previous, key) if round_index == first else None
+        if earlier is None:
             label = f'round_{round_index}'
             evaluation = evaluate({label: str(previous)}, plan['eval_worlds'], plan['eval_episodes'], config,
                                   config['evaluate']['seed'], plan['workers'], config['evaluate']['localisation'],
@@ -140,7 +140,7 @@ def run_dagger(config: dict[str, Any], plan: dict[str, Any], bags: list[Path], o
             write_json(folder / 'evaluation.json', evaluation)   # every episode, with its interventions
             row = evaluation['controllers'][label]
         else:
-            entry['evaluation_reused_from'] = str(previous.resolve().parents[2] / 'dagger.json')
+            row, entry['evaluation_reused_from'] = earlier
         entry.update(checkpoint=str(previous), bags=len(all_bags), closed_loop={f'round_{round_index}': row},
                      evaluation_key=key, minutes=round((time.monotonic() - started) / 60.0, 2))
         log['rounds'].append(entry)
@@ -160,14 +160,16 @@ def evaluation_key(checkpoint: Path, plan: dict[str, Any], config: dict[str, Any
     return digest.hexdigest()
 
 
-def earlier_evaluation(checkpoint: Path, key: str) -> dict[str, Any] | None:
-    """The closed-loop row the run that trained this checkpoint (RUN/round_K/train/last.pt) logged for it, if any."""
+def earlier_evaluation(checkpoint: Path, key: str) -> tuple[dict[str, Any], str] | None:
+    """The closed-loop row the run that trained this checkpoint (RUN/round_K/train/last.pt) logged for it, and that
+    run's log, if any."""
     parents = Path(checkpoint).resolve().parents
     log_path = parents[2] / 'dagger.json' if len(parents) > 2 else None
     if log_path is None or not log_path.is_file():
         return None
     rounds = json.loads(log_path.read_text()).get('rounds', [])
-    return next((next(iter(e['closed_loop'].values())) for e in rounds if e.get('evaluation_key') == key), None)
+    row = next((next(iter(e['closed_loop'].values())) for e in rounds if e.get('evaluation_key') == key), None)
+    return None if row is None else (row, str(log_path))
 
 
 def _score(closed_loop: dict[str, Any]) -> tuple[float, float]:

@@ -219,7 +219,7 @@ class Episode:
                 'cause': cause, 'kind': obstacle.kind if obstacle else cause, 'word': word,
                 'linear_mps': round(float(executed[0]), 2), 'angular_radps': round(float(executed[1]), 2),
                 'route_s_m': round(expert.progress_m, 1),
-                'off_route_m': round(_off_route_m(info.pose, expert), 2),
+                'off_route_m': round(math.hypot(info.pose.x - on_route.x, info.pose.y - on_route.y), 2),
                 'route_clearance_m': round(float(self.sampler.clearance_at(route_point)[0]), 2)}
 
     def _people_at(self, points: np.ndarray) -> np.ndarray:

@@ -169,7 +169,7 @@ def draw_world(kind: str, seed: int) -> Layout:
         return _draw_park(style, rng, seed)
     nodes, corridors, free = _network(style, rng)
     edges = [edge for edge, _ in corridors]
-    degree = np.bincount(np.array(edges).ravel(), minlength=len(nodes))
+    degree = _degrees(nodes, edges)
     for index, point in enumerate(nodes):
         _decorate_node(free, point, degree[index], style, rng)
     _add_rooms(free, nodes, edges, style, rng)
@@ -178,7 +178,7 @@ def draw_world(kind: str, seed: int) -> Layout:
     obstacles = _place_furniture(free, style, rng)
     # Their own random stream: adding people leaves every layout and its furniture as it was.
     pedestrians = _place_pedestrians(free, nodes, corridors, style, np.random.default_rng([seed, 1]))
-    return Layout(walls, RESOLUTION_M, (0.0, 0.0), _junctions(nodes, edges), obstacles, pedestrians)
+    return Layout(walls, RESOLUTION_M, (0.0, 0.0), _junctions(nodes, degree), obstacles, pedestrians)
 
 
 def _network(style: _Style, rng: np.random.Generator) -> tuple[np.ndarray, list[tuple[tuple[int, int], float]],
@@ -199,9 +199,13 @@ def _close_border(grid: np.ndarray) -> None:
     grid[:, [0, -1]] = 0
 
 
-def _junctions(nodes: np.ndarray, edges: list[tuple[int, int]]) -> list[tuple[float, float]]:
+def _degrees(nodes: np.ndarray, edges: list[tuple[int, int]]) -> np.ndarray:
+    """How many corridors meet at each node."""
+    return np.bincount(np.array(edges).ravel(), minlength=len(nodes))
+
+
+def _junctions(nodes: np.ndarray, degree: np.ndarray) -> list[tuple[float, float]]:
     """Nodes where three or more corridors meet."""
-    degree = np.bincount(np.array(edges).ravel(), minlength=len(nodes))
     return [tuple(map(float, nodes[i])) for i in range(len(nodes)) if degree[i] >= 3]
 
 
@@ -223,8 +227,8 @@ def _draw_park(style: _Style, rng: np.random.Generator, seed: int) -> Layout:
     walkways = paths.astype(bool)
     obstacles = _place_furniture(paths, style, rng)   # benches and bins at the path edges
     pedestrians = _place_pedestrians(paths, nodes, corridors, style, np.random.default_rng([seed, 1]))
-    edges = [edge for edge, _ in corridors]
-    return Layout(ground.astype(bool), RESOLUTION_M, (0.0, 0.0), _junctions(nodes, edges), obstacles, pedestrians,
+    degree = _degrees(nodes, [edge for edge, _ in corridors])
+    return Layout(ground.astype(bool), RESOLUTION_M, (0.0, 0.0), _junctions(nodes, degree), obstacles, pedestrians,
                   walkways)
 
 

@@ -7,9 +7,12 @@ import pytest
 
 from intentionnet_eval.imitation.routes import RouteSampler, count_turns, polyline_length
 from intentionnet_eval.imitation.worlds import (
+    HELDOUT_BUILDING_MAPS,
     HELDOUT_SEED_BASE,
     KINDS,
+    TRAINING_FLOORPLANS,
     WorldError,
+    default_occupancy_root,
     draw_world,
     heldout_worlds,
     load_world,
@@ -32,6 +35,19 @@ def test_world_specs_cover_kinds_and_keep_heldout_apart():
         parse_world_spec('castles:3')
     with pytest.raises(WorldError, match='not found'):
         parse_world_spec('/nowhere/map.yaml')
+
+
+def test_training_floor_plans_are_other_buildings_than_the_heldout_ones():
+    plans = parse_world_spec('floorplans')
+    assert len(plans) == len(TRAINING_FLOORPLANS) and not any(s.heldout for s in plans)
+    assert parse_world_spec('floorplans:2') == plans[:2]
+    heldout_names = {s.name for s in heldout_worlds()}
+    assert not heldout_names & {s.name for s in plans}
+    # Another map of a held-out building, named by its path, is held out too.
+    same_building = default_occupancy_root() / HELDOUT_BUILDING_MAPS[0]
+    assert parse_world_spec(str(same_building))[0].heldout
+    with pytest.raises(WorldError, match='floorplans'):
+        parse_world_spec('floorplans:zero')
 
 
 def test_worlds_are_reproducible_and_differ_by_seed():

@@ -27,6 +27,22 @@ HELDOUT_FLOORPLANS = (
     'ipa_test_maps/office_a.yaml',
     'ipa_test_maps/lab_ipa.yaml',
 )
+# Other maps of the held-out buildings: never trained on either.
+HELDOUT_BUILDING_MAPS = ('willow_navigation_stage/willow-full.yaml', 'turtlebot_willow/willow-2010-02-18-0.10.yaml')
+# Real floor plans of other buildings that `floorplans[:N]` trains on (freiburg_building79 is left out: it has no
+# 30-90 m route with a turn).
+TRAINING_FLOORPLANS = (
+    'nus_intention_net/COM1_L1.yaml',
+    'nus_intention_net/AS6_L5.yaml',
+    'ipa_test_maps/NLB.yaml',
+    'ipa_test_maps/office_e.yaml',
+    'ipa_test_maps/lab_intel.yaml',
+    'ipa_test_maps/intel_map.yaml',
+    'ipa_test_maps/Freiburg52_scan.yaml',
+    'ipa_test_maps/Freiburg79_scan.yaml',
+    'ipa_test_maps/Freiburg101_scan.yaml',
+    'f1tenth_levine/levine.yaml',
+)
 RESOLUTION_M = 0.1
 FURNITURE_KINDS = ('box', 'bin', 'chair', 'shelf')
 OBSTACLE_FOOTPRINTS = {'box': (0.6, 0.6), 'bin': (0.5, 0.5), 'chair': (0.5, 0.5), 'shelf': (1.2, 0.4),
@@ -54,8 +70,11 @@ class WorldSource:
 
     @property
     def heldout(self) -> bool:
-        """Held-out worlds are evaluation only: floor plans and seeds at or above HELDOUT_SEED_BASE."""
-        return self.map_yaml is not None or self.seed >= HELDOUT_SEED_BASE
+        """Held-out worlds are evaluation only: seeds at or above HELDOUT_SEED_BASE and the maps of the held-out
+        buildings (a floor plan from elsewhere is a training world)."""
+        if self.map_yaml is None:
+            return self.seed >= HELDOUT_SEED_BASE
+        return self.map_yaml.resolve() in _heldout_map_paths()
 
 
 @dataclass
@@ -101,13 +120,16 @@ PEDESTRIAN_WALL_GAP_M = 0.1    # people keep to one side of a corridor, this clo
 
 
 def parse_world_spec(spec: str) -> list[WorldSource]:
-    """`KIND:N[@SEED]`, `train:N[@SEED]` (kinds in turn), `heldout[:N]`, or a map YAML path, comma-separated."""
+    """`KIND:N[@SEED]`, `train:N[@SEED]` (kinds in turn), `floorplans[:N]`, `heldout[:N]`, or a map YAML path,
+    comma-separated."""
     sources: list[WorldSource] = []
     for item in (part.strip() for part in spec.split(',')):
         if not item:
             continue
         if item.startswith('heldout'):
             sources.extend(_heldout_item(item))
+        elif item.partition(':')[0] == 'floorplans':
+            sources.extend(_floorplans_item(item))
         elif item.endswith(('.yaml', '.yml')):
             path = Path(item)
             if not path.is_file():
@@ -118,6 +140,25 @@ def parse_world_spec(spec: str) -> list[WorldSource]:
     if not sources:
         raise WorldError(f'world spec "{spec}" names no worlds (try "train:20" or "heldout")')
     return sources
+
+
+def _heldout_map_paths() -> set[Path]:
+    """Resolved paths of every map of a held-out building."""
+    root = default_occupancy_root()
+    return {(root / rel).resolve() for rel in (*HELDOUT_FLOORPLANS, *HELDOUT_BUILDING_MAPS)}
+
+
+def _floorplans_item(item: str) -> list[WorldSource]:
+    """`floorplans` (every training floor plan under ../shared/data/occupancy) or `floorplans:N` (the first N)."""
+    _, _, count = item.partition(':')
+    if count and not (count.isdigit() and int(count) >= 1):
+        raise WorldError(f'world spec item "{item}": expected floorplans[:N]')
+    root = default_occupancy_root()
+    missing = [rel for rel in TRAINING_FLOORPLANS if not (root / rel).is_file()]
+    if missing:
+        raise WorldError(f'world spec item "{item}": training floor plans missing under {root}: {", ".join(missing)}')
+    sources = [WorldSource('floorplan', 0, (root / rel).resolve()) for rel in TRAINING_FLOORPLANS]
+    return sources[:int(count)] if count else sources
 
 
 def _heldout_item(item: str) -> list[WorldSource]:
@@ -135,7 +176,8 @@ def _procedural_item(item: str) -> list[WorldSource]:
     kind, _, rest = item.partition(':')
     count_text, _, seed_text = rest.partition('@')
     if kind not in (*KINDS, 'train'):
-        raise WorldError(f'world spec item "{item}": unknown kind "{kind}" (known: train, heldout, {", ".join(KINDS)})')
+        raise WorldError(f'world spec item "{item}": unknown kind "{kind}" '
+                         f'(known: train, floorplans, heldout, {", ".join(KINDS)})')
     try:
         count = int(count_text or 1)
         seed = int(seed_text or 0)

@@ -27,14 +27,18 @@ class InterventionMonitor:
     """Watches the true pose; says when to intervene and where to put the robot back."""
 
     def __init__(self, planned_xy: np.ndarray, policy: InterventionPolicy | None = None):
-        self.path = np.asarray(planned_xy, dtype=float)
-        if self.path.ndim != 2 or len(self.path) < 2:
-            raise ValueError('the planned path needs at least two points to intervene onto')
         self.policy = policy or InterventionPolicy()
-        segment = np.diff(self.path, axis=0)
-        self._cumulative = np.concatenate([[0.0], np.cumsum(np.linalg.norm(segment, axis=1))])
         self.count = 0
         self._anchor: tuple[float, np.ndarray] | None = None
+        self.follow(planned_xy)
+
+    def follow(self, planned_xy: np.ndarray) -> None:
+        """Watch against a new planned path (a replan); the count and the stuck clock go on."""
+        path = np.asarray(planned_xy, dtype=float)
+        if path.ndim != 2 or len(path) < 2:
+            raise ValueError('the planned path needs at least two points to intervene onto')
+        self.path = path
+        self._cumulative = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
         self._progress = 0.0
 
     def update(self, time_s: float, pose: Pose2D, collided: bool, lost: bool = False) -> Pose2D | None:

@@ -98,3 +98,21 @@ def test_expert_keeps_to_the_paths_of_a_park():
     result = run_job(Job(index=0, source=parse_world_spec('parks:1@40006')[0], route_kind='train', seed=3,
                          config=config, dart_scale=0.0))
     assert result['success'] and result['interventions'] == 0, result   # leaving the paving would be one
+
+
+def test_a_route_start_where_the_body_does_not_fit_along_the_route_is_turned_until_it_does():
+    # office_e, route 84 of `generate --seed 81`: a narrow corridor where the route's own heading hits a wall.
+    from intentionnet_eval.imitation.episode import _heading
+    from intentionnet_eval.imitation.runner import _world_bundle, route_settings
+
+    config = load_imitation_config(None)
+    job = Job(index=84, source=parse_world_spec('floorplans')[3], route_kind='train', seed=81, config=config,
+              dart_scale=0.0)
+    _, sampler, sim = _world_bundle(job)
+    bounds = route_settings(job)
+    route = sampler.sample(np.random.default_rng([81, 84]), bounds['min_length_m'], bounds['max_length_m'],
+                           bounds['min_turns'])
+    along = Pose2D(float(route.polyline[0, 0]), float(route.polyline[0, 1]), _heading(route.polyline, 0))
+    assert sim.collision_at(job.source.name, along) is not None
+    result = run_job(job)
+    assert result['success'], result

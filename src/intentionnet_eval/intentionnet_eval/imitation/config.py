@@ -19,6 +19,8 @@ EPISODE_DEFAULTS: dict[str, Any] = {
     'goal_radius_m': 1.0,
     'stuck_time_s': 5.0,
     'off_path_m': 2.0,
+    'replan': True,
+    'replan_interval_s': 2.0,
     'record_lpe': False,
     'lpe_size_px': 64,
     'lpe_width_m': 20.0,

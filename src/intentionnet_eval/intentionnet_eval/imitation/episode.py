@@ -1,7 +1,8 @@
 """One closed-loop episode in the simulator: who drives (expert, policy or a DAgger mix), who labels, what is recorded.
 
 The intention comes from the planner's IntentionTracker fed the true pose (an operator pressing
-buttons) or the drifting odometry anchored at the start (the robot on its own). A collision, 5 s
+buttons) or the drifting odometry anchored at the start (the robot on its own); when the tracker finds the
+robot off the route, the route is planned again from the believed pose, as the planner node does. A collision, 5 s
 without progress or, on open ground where no wall stops it, straying off the path is an intervention:
 the robot is put back on the route and goes on.
 """
@@ -42,6 +43,8 @@ class EpisodeSettings:
     goal_radius_m: float = 1.0
     stuck_time_s: float = 5.0
     off_path_m: float = 2.0            # open ground: this far from the route is an intervention
+    replan: bool = True                # off the route (the tracker's rule), plan again from the believed pose,
+    replan_interval_s: float = 2.0     # at most this often, as the planner node does
     record_lpe: bool = False
     lpe_size_px: int = 64
     lpe_width_m: float = 20.0
@@ -79,6 +82,7 @@ class EpisodeResult:
     bag: str | None = None
     events: list[dict[str, Any]] = field(default_factory=list)   # one per intervention: where, why, doing what
     final_goal_distance_m: float | None = None                   # where it ended: short of the goal, or at it
+    replans: int = 0                                             # routes planned again after leaving the route
 
     def metrics(self):
         """The project's RunMetrics of this episode (jerk on the executed commands, drift at the end)."""
@@ -98,7 +102,7 @@ class EpisodeResult:
                 'intentions': self.intention_counts, 'mean_jerk': round(metrics.mean_jerk, 4),
                 'interventions_per_100m': round(100.0 * self.interventions / max(self.route_length_m, 1e-6), 3),
                 'final_drift_m': None if metrics.final_drift_m is None else round(metrics.final_drift_m, 3),
-                'final_goal_distance_m': self.final_goal_distance_m, 'bag': self.bag,
+                'final_goal_distance_m': self.final_goal_distance_m, 'replans': self.replans, 'bag': self.bag,
                 'interventions_log': self.events}
 
 
@@ -135,7 +139,6 @@ class Episode:
         """Drive the route once; the recorder (if any) gets the expert's label for every frame."""
         from intentionnet_eval.intervention import InterventionMonitor, InterventionPolicy
         from intentionnet_planner.intentions.tracker import IntentionTracker
-        from intentionnet_planner.search.route import RouteSegment, assemble_route
 
         s = self.settings
         if s.driver not in DRIVERS:
@@ -143,12 +146,14 @@ class Episode:
         if s.driver != 'expert' and policy is None:
             raise ValueError(f'the {s.driver} driver needs a policy')
         layer = self.world.name
-        planned = assemble_route([RouteSegment(layer, 'intra', route.polyline)], self.planner_config)
-        tracker = IntentionTracker(planned, self.planner_config)
+        tracker = IntentionTracker(self._planned(route.polyline), self.planner_config)
+        following = route.polyline     # the route now followed: the sampled one until a replan
+        last_replan = -math.inf
         expert = ExpertDriver(route.polyline, self.sampler.clearance_at, s.expert, people_at=self._people_at)
         noise = DartNoise(s.dart, self.rng, s.dart_scale if s.driver == 'expert' else 0.0)
         monitor = InterventionMonitor(route.polyline, InterventionPolicy(stuck_time_s=s.stuck_time_s))
         start = Pose2D(float(route.polyline[0, 0]), float(route.polyline[0, 1]), _heading(route.polyline, 0))
+        start = self._free_pose(layer, start)   # a narrow floor-plan corridor may not fit the body along the route
         self.sim.reset(layer, start)
         localiser = _OdometryLocaliser(self.sim, start) if s.localisation == 'odometry' else None
         if policy is not None:
@@ -166,17 +171,29 @@ class Episode:
         while self.sim.time < limit_s:
             _, pose, _ = self.sim.ground_truth()
             estimate = localiser.estimate() if localiser else pose
-            word = tracker.update(layer, estimate.x, estimate.y).word
+            state = tracker.update(layer, estimate.x, estimate.y)
+            if state.off_route and s.replan and self.sim.time - last_replan >= s.replan_interval_s:
+                last_replan = self.sim.time
+                replanned = self.sampler.route_between((estimate.x, estimate.y), goal)
+                if replanned is not None:
+                    following = replanned
+                    tracker = IntentionTracker(self._planned(following), self.planner_config)
+                    expert.follow(following)
+                    monitor.follow(following)
+                    log.replans += 1
+                    state = tracker.update(layer, estimate.x, estimate.y)
+            word = state.word
             at_goal = at_goal or (math.hypot(pose.x - goal[0], pose.y - goal[1]) < s.goal_radius_m
                                   and expert.length_m - expert.progress_m < FINISH_WINDOW_M)
             label = (0.0, 0.0) if at_goal else expert.command(pose, dt)
             needs_images = recorder is not None or (policy is not None and not use_expert and not _is_baseline(policy))
             images = self.sim.render() if needs_images else None
-            lpe = self._lpe(estimate, past, route) if (s.record_lpe and needs_images) or _is_lpe(policy) else None
+            lpe = self._lpe(estimate, past, following) if (s.record_lpe and needs_images) or _is_lpe(policy) else None
             if s.driver == 'mixture' and int(self.sim.time / s.expert_block_s) != int((self.sim.time - dt) /
                                                                                       s.expert_block_s):
                 use_expert = self.rng.random() < s.expert_share
-            executed = noise(*label, dt) if use_expert else self._act(policy, images, lpe, word, estimate, route, dt)
+            executed = noise(*label, dt) if use_expert else self._act(policy, images, lpe, word, estimate, following,
+                                                                       dt)
             if recorder is not None:
                 odom_pose, odom_velocity = self.sim.odometry()
                 recorder.write_step(self.sim.time + clock_offset, images, word, label, odom_pose,
@@ -231,28 +248,33 @@ class Episode:
         radii = np.array([o.size[1] / 2 for o in people])
         return (np.linalg.norm(points[:, None, :] - centres[None], axis=2) - radii).min(axis=1)
 
-    def _act(self, policy, images, lpe, word: str, estimate: Pose2D, route: RoutePlan, dt: float):
+    def _planned(self, polyline: np.ndarray):
+        """The planner's route object for a polyline on this world, which the intention tracker follows."""
+        from intentionnet_planner.search.route import RouteSegment, assemble_route
+
+        return assemble_route([RouteSegment(self.world.name, 'intra', polyline)], self.planner_config)
+
+    def _act(self, policy, images, lpe, word: str, estimate: Pose2D, following: np.ndarray, dt: float):
         """The driving controller's command: a learned policy sees the cameras, a baseline the route and scan."""
         if not _is_baseline(policy):
             return policy.step(images, lpe if _is_lpe(policy) else word)
         scan = scan_of(self.sim) if 'scan' in policy.needs else None
-        return policy.act(Observation(self.sim.time, dt, self.world.name, estimate, word, route.polyline,
-                                      scan=scan))
+        return policy.act(Observation(self.sim.time, dt, self.world.name, estimate, word, following, scan=scan))
 
     def _free_pose(self, layer: str, pose: Pose2D) -> Pose2D:
-        """The intervention pose, nudged along the route until the body fits (tight doors, furniture)."""
+        """A start or intervention pose on the route, turned or moved until the body fits (tight doors, furniture)."""
         for heading_offset in (0.0, 0.3, -0.3, 0.6, -0.6):
             candidate = Pose2D(pose.x, pose.y, pose.yaw + heading_offset)
             if self.sim.collision_at(layer, candidate) is None:
                 return candidate
         return self.sim._free_pose_near(layer, pose.x, pose.y, pose.yaw)
 
-    def _lpe(self, estimate: Pose2D, past: list[tuple[float, float]], route: RoutePlan) -> np.ndarray:
+    def _lpe(self, estimate: Pose2D, past: list[tuple[float, float]], following: np.ndarray) -> np.ndarray:
         """The LPE image at the believed pose: the map, where the robot has been, where the route goes."""
         from intentionnet_planner.intentions.lpe import render_lpe
 
         s = self.settings
-        return render_lpe(self.world.grid, estimate, np.asarray(past[-200:]).reshape(-1, 2), route.polyline,
+        return render_lpe(self.world.grid, estimate, np.asarray(past[-200:]).reshape(-1, 2), following,
                           size_px=s.lpe_size_px, width_m=s.lpe_width_m)
 
 
@@ -290,6 +312,7 @@ class _Log:
         self.commands: list[tuple[float, float]] = []
         self.words: dict[str, int] = {}
         self.collisions = 0
+        self.replans = 0
         self.events: list[dict[str, Any]] = []
 
     def add(self, t: float, pose: Pose2D, estimate: Pose2D, command: tuple[float, float], word: str) -> None:
@@ -311,7 +334,7 @@ class _Log:
                              interventions, self.collisions, len(self.times), sim_time, wall_time, driven,
                              dict(sorted(self.words.items())), np.asarray(self.times), true_xy,
                              np.asarray(self.estimated_xy).reshape(-1, 2), np.asarray(self.commands).reshape(-1, 2),
-                             events=list(self.events), final_goal_distance_m=end)
+                             events=list(self.events), final_goal_distance_m=end, replans=self.replans)
 
 
 def make_sim(world: World, sim_config: dict[str, Any], seed: int):

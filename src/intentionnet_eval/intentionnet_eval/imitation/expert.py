@@ -55,15 +55,19 @@ class ExpertDriver:
     def __init__(self, route_xy: np.ndarray, clearance_at, config: ExpertConfig | None = None, people_at=None):
         """`clearance_at(points)`: distance to the nearest wall or furniture; `people_at(points)`: to the nearest person
         (they move, so they are not in the map)."""
-        self.route = np.asarray(route_xy, float)
         self.config = config or ExpertConfig()
         self._clearance_at = clearance_at
         self._people_at = people_at or (lambda points: np.full(len(points), np.inf))
+        self._command = (0.0, 0.0)
+        self.follow(route_xy)
+
+    def follow(self, route_xy: np.ndarray) -> None:
+        """Follow a new route from its start (a replan) without stopping: the current command carries on."""
+        self.route = np.asarray(route_xy, float)
         steps = np.linalg.norm(np.diff(self.route, axis=0), axis=1)
         self._s = np.concatenate([[0.0], np.cumsum(steps)])
         self._headings = np.arctan2(*np.diff(self.route, axis=0).T[::-1])
         self.progress_index = 0
-        self._command = (0.0, 0.0)
 
     @property
     def length_m(self) -> float:

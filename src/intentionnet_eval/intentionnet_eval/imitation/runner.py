@@ -135,7 +135,7 @@ def run_jobs(jobs: list[Job], workers: int, description: str, progress: bool = T
     try:
         if workers <= 1 or len(jobs) <= 1:
             _init_worker()
-            for job in jobs:
+            for job in _by_world(jobs):
                 yield _advance(bar, run_job(job))
             return
         context = multiprocessing.get_context('spawn')

@@ -23,6 +23,56 @@ class InterventionPolicy:
     lost_resume_ahead_m: float = 5.0
 
 
+class RouteProgress:
+    """How far along a path a point has come: the nearest path point, never behind the progress made and at most
+    `window_m` ahead of it, so a later stretch that passes close by cannot capture it."""
+
+    def __init__(self, path_xy: np.ndarray, window_m: float = 15.0):
+        path = np.asarray(path_xy, dtype=float)
+        if path.ndim != 2 or len(path) < 2:
+            raise ValueError('the planned path needs at least two points to intervene onto')
+        self.path = path
+        self.window_m = window_m
+        self.cumulative = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+        self.s = 0.0
+
+    @property
+    def length_m(self) -> float:
+        """Path length."""
+        return float(self.cumulative[-1])
+
+    def nearest(self, here: np.ndarray) -> float:
+        """Arc length of the closest path point within the window (the progress is left as it is)."""
+        start, segment = self.path[:-1], np.diff(self.path, axis=0)
+        lengths_sq = np.maximum((segment ** 2).sum(axis=1), 1e-12)
+        t = np.clip(((here - start) * segment).sum(axis=1) / lengths_sq, 0.0, 1.0)
+        arclength = self.cumulative[:-1] + t * np.sqrt(lengths_sq)
+        lo, hi = self.s, self.s + self.window_m
+        in_window = (self.cumulative[1:] >= lo) & (self.cumulative[:-1] <= hi)
+        distance = np.where(in_window, np.linalg.norm(start + segment * t[:, None] - here, axis=1), np.inf)
+        best = int(np.argmin(distance))
+        return float(np.clip(arclength[best], lo, hi))
+
+    def update(self, here: np.ndarray) -> float:
+        """Move the progress to the closest point within the window."""
+        self.s = self.nearest(here)
+        return self.s
+
+    def pose_at(self, s: float) -> Pose2D:
+        """The path point at arc length s (clamped to the ends), facing along the path."""
+        s = float(np.clip(s, 0.0, self.length_m))
+        index = int(np.clip(np.searchsorted(self.cumulative, s) - 1, 0, len(self.path) - 2))
+        start, end = self.path[index], self.path[index + 1]
+        length = max(self.cumulative[index + 1] - self.cumulative[index], 1e-9)
+        point = start + (end - start) * (s - self.cumulative[index]) / length
+        return Pose2D(float(point[0]), float(point[1]), float(np.arctan2(*(end - start)[::-1])))
+
+    def remainder(self, s: float) -> np.ndarray:
+        """The path from arc length s to its end."""
+        point = self.pose_at(s)
+        return np.vstack([[point.x, point.y], self.path[self.cumulative > s]])
+
+
 class InterventionMonitor:
     """Watches the true pose; says when to intervene and where to put the robot back."""
 
@@ -34,17 +84,17 @@ class InterventionMonitor:
 
     def follow(self, planned_xy: np.ndarray) -> None:
         """Watch against a new planned path (a replan); the count and the stuck clock go on."""
-        path = np.asarray(planned_xy, dtype=float)
-        if path.ndim != 2 or len(path) < 2:
-            raise ValueError('the planned path needs at least two points to intervene onto')
-        self.path = path
-        self._cumulative = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
-        self._progress = 0.0
+        self.route = RouteProgress(planned_xy, self.policy.progress_window_m)
+
+    @property
+    def path(self) -> np.ndarray:
+        """The planned path watched against."""
+        return self.route.path
 
     def update(self, time_s: float, pose: Pose2D, collided: bool, lost: bool = False) -> Pose2D | None:
         """Return the reset pose when an intervention is due (`lost`: a ProgressWatch says so), else None."""
         here = np.array([pose.x, pose.y])
-        self._progress = self.nearest_arclength(here)
+        self.route.update(here)
         if self._anchor is None or np.linalg.norm(here - self._anchor[1]) > self.policy.stuck_radius_m:
             self._anchor = (time_s, here)
         stuck = time_s - self._anchor[0] >= self.policy.stuck_time_s
@@ -57,27 +107,8 @@ class InterventionMonitor:
     def reset_pose(self, here: np.ndarray, ahead_m: float | None = None) -> Pose2D:
         """The nearest point of the planned path (a little ahead of the progress made), facing along it."""
         ahead = self.policy.resume_ahead_m if ahead_m is None else ahead_m
-        s = min(self.nearest_arclength(here) + ahead, self._cumulative[-1])
-        self._progress = s
-        index = int(np.clip(np.searchsorted(self._cumulative, s) - 1, 0, len(self.path) - 2))
-        start, end = self.path[index], self.path[index + 1]
-        length = max(self._cumulative[index + 1] - self._cumulative[index], 1e-9)
-        point = start + (end - start) * (s - self._cumulative[index]) / length
-        heading = float(np.arctan2(*(end - start)[::-1]))
-        return Pose2D(float(point[0]), float(point[1]), heading)
-
-    def nearest_arclength(self, here: np.ndarray) -> float:
-        """Arc length of the path point closest to `here`, never behind the progress made and at most
-        `progress_window_m` ahead of it, so a later stretch that passes close by cannot capture it."""
-        start, segment = self.path[:-1], np.diff(self.path, axis=0)
-        lengths_sq = np.maximum((segment ** 2).sum(axis=1), 1e-12)
-        t = np.clip(((here - start) * segment).sum(axis=1) / lengths_sq, 0.0, 1.0)
-        arclength = self._cumulative[:-1] + t * np.sqrt(lengths_sq)
-        lo, hi = self._progress, self._progress + self.policy.progress_window_m
-        in_window = (self._cumulative[1:] >= lo) & (self._cumulative[:-1] <= hi)
-        distance = np.where(in_window, np.linalg.norm(start + segment * t[:, None] - here, axis=1), np.inf)
-        best = int(np.argmin(distance))
-        return float(np.clip(arclength[best], lo, hi))
+        self.route.s = min(self.route.nearest(here) + ahead, self.route.length_m)
+        return self.route.pose_at(self.route.s)
 
 
 class ProgressWatch:

@@ -7,11 +7,13 @@ import dataclasses
 import numpy as np
 import pytest
 
+from intentionnet_common.geometry import Pose2D
 from intentionnet_eval.imitation.config import load_imitation_config
 from intentionnet_eval.imitation.episode import Episode, EpisodeSettings, make_sim
 from intentionnet_eval.imitation.expert import ExpertDriver
 from intentionnet_eval.imitation.routes import RouteSampler, polyline_length
 from intentionnet_eval.imitation.worlds import load_world, parse_world_spec
+from intentionnet_eval.intervention import RouteProgress
 from intentionnet_planner.search.config import PlannerConfig
 
 
@@ -68,6 +70,20 @@ def test_route_between_runs_on_drivable_cells_from_the_point_to_the_goal(setting
     assert polyline_length(between) >= 0.9 * np.linalg.norm(goal - start)
     far_outside = (world.planning_grid.origin[0] - 50.0, world.planning_grid.origin[1] - 50.0)
     assert sampler.route_between(far_outside, tuple(goal)) is None
+
+
+def test_the_way_back_rejoins_the_route_ahead_of_the_progress_and_drives_the_rest_of_it(setting):
+    config, world, sampler, route, _, sim = setting
+    settings = EpisodeSettings.from_config(config['episode'], config['expert'], config['dart'])
+    episode = Episode(world, sim, sampler, settings, PlannerConfig(), np.random.default_rng(0))
+    course = RouteProgress(route.polyline)
+    course.s = 10.0
+    lost_at = Pose2D(*(route.polyline[0] + 0.5), 0.0)
+    back = episode._rejoin(lost_at, course)
+    assert np.linalg.norm(back[0] - route.polyline[0]) < 1.5 and np.allclose(back[-1], route.polyline[-1])
+    rejoin = course.pose_at(10.0 + settings.rejoin_ahead_m)
+    assert np.min(np.linalg.norm(back - [rejoin.x, rejoin.y], axis=1)) < 0.2
+    assert polyline_length(back) >= route.length_m - 10.0 - settings.rejoin_ahead_m
 
 
 def test_leaving_the_route_replans_from_the_believed_pose(setting):

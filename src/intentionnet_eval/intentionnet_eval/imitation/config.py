@@ -21,6 +21,7 @@ EPISODE_DEFAULTS: dict[str, Any] = {
     'off_path_m': 2.0,
     'replan': True,
     'replan_interval_s': 2.0,
+    'rejoin_ahead_m': 5.0,
     'record_lpe': False,
     'lpe_size_px': 64,
     'lpe_width_m': 20.0,

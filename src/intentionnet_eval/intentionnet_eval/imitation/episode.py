@@ -2,7 +2,7 @@
 
 The intention comes from the planner's IntentionTracker fed the true pose (an operator pressing
 buttons) or the drifting odometry anchored at the start (the robot on its own); when the tracker finds the
-robot off the route, the route is planned again from the believed pose, as the planner node does. A collision, 5 s
+robot off the route, a way back onto it is planned from the believed pose, as the planner node replans. A collision, 5 s
 without progress or, on open ground where no wall stops it, straying off the path is an intervention:
 the robot is put back on the route and goes on.
 """
@@ -44,7 +44,8 @@ class EpisodeSettings:
     stuck_time_s: float = 5.0
     off_path_m: float = 2.0            # open ground: this far from the route is an intervention
     replan: bool = True                # off the route (the tracker's rule), plan again from the believed pose,
-    replan_interval_s: float = 2.0     # at most this often, as the planner node does
+    replan_interval_s: float = 2.0     # at most this often, as the planner node does, back onto the route
+    rejoin_ahead_m: float = 5.0        # this far ahead of the progress made along it (the course is not cut short)
     record_lpe: bool = False
     lpe_size_px: int = 64
     lpe_width_m: float = 20.0
@@ -137,7 +138,7 @@ class Episode:
 
     def run(self, route: RoutePlan, policy=None, recorder=None) -> EpisodeResult:
         """Drive the route once; the recorder (if any) gets the expert's label for every frame."""
-        from intentionnet_eval.intervention import InterventionMonitor, InterventionPolicy
+        from intentionnet_eval.intervention import InterventionMonitor, InterventionPolicy, RouteProgress
         from intentionnet_planner.intentions.tracker import IntentionTracker
 
         s = self.settings
@@ -148,6 +149,7 @@ class Episode:
         layer = self.world.name
         tracker = IntentionTracker(self._planned(route.polyline), self.planner_config)
         following = route.polyline     # the route now followed: the sampled one until a replan
+        course = RouteProgress(route.polyline)   # how far along the sampled route the robot believes it is
         last_replan = -math.inf
         expert = ExpertDriver(route.polyline, self.sampler.clearance_at, s.expert, people_at=self._people_at)
         noise = DartNoise(s.dart, self.rng, s.dart_scale if s.driver == 'expert' else 0.0)
@@ -172,9 +174,10 @@ class Episode:
             _, pose, _ = self.sim.ground_truth()
             estimate = localiser.estimate() if localiser else pose
             state = tracker.update(layer, estimate.x, estimate.y)
+            course.update(np.array([estimate.x, estimate.y]))
             if state.off_route and s.replan and self.sim.time - last_replan >= s.replan_interval_s:
                 last_replan = self.sim.time
-                replanned = self.sampler.route_between((estimate.x, estimate.y), goal)
+                replanned = self._rejoin(estimate, course)
                 if replanned is not None:
                     following = replanned
                     tracker = IntentionTracker(self._planned(following), self.planner_config)
@@ -247,6 +250,14 @@ class Episode:
         centres = np.array([(o.pose.x, o.pose.y) for o in people])
         radii = np.array([o.size[1] / 2 for o in people])
         return (np.linalg.norm(points[:, None, :] - centres[None], axis=2) - radii).min(axis=1)
+
+    def _rejoin(self, estimate: Pose2D, course) -> np.ndarray | None:
+        """From the believed pose back onto the sampled route a little ahead of the progress made, then along the rest
+        of it: the whole course is still driven, as a mission through waypoints would be (None: no way back)."""
+        s = min(course.s + self.settings.rejoin_ahead_m, course.length_m)
+        target = course.pose_at(s)
+        detour = self.sampler.route_between((estimate.x, estimate.y), (target.x, target.y))
+        return None if detour is None else np.vstack([detour, course.remainder(s)[1:]])
 
     def _planned(self, polyline: np.ndarray):
         """The planner's route object for a polyline on this world, which the intention tracker follows."""

@@ -122,8 +122,8 @@ def test_fresh_worlds_give_every_round_new_layouts_and_keep_floor_plans(tmp_path
     assert [s.seed for s in round_2[:3]] == [108, 109, 110] and [s.kind for s in round_2] == [s.kind for s in sources]
     assert round_2[3] == sources[3]
     assert not {s.seed for s in round_worlds(sources, 1)[:3]} & {s.seed for s in round_2[:3]}
-    with pytest.raises(WorldError, match='held-out range'):
-        round_worlds(parse_world_spec('train:10@999980'), 3)
+    with pytest.raises(WorldError, match='validation range'):
+        round_worlds(parse_world_spec('train:10@899980'), 3)
 
 
 def test_dagger_goes_on_from_an_earlier_run_with_its_own_round_numbers(demonstrations, config, tmp_path):

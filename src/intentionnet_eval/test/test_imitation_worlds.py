@@ -5,12 +5,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from intentionnet_eval.imitation.config import load_imitation_config
 from intentionnet_eval.imitation.routes import RouteSampler, count_turns, polyline_length
+from intentionnet_eval.imitation.runner import Job, route_settings
 from intentionnet_eval.imitation.worlds import (
     HELDOUT_BUILDING_MAPS,
     HELDOUT_SEED_BASE,
     KINDS,
     TRAINING_FLOORPLANS,
+    VALIDATION_SEED_BASE,
     WorldError,
     default_occupancy_root,
     draw_world,
@@ -48,6 +51,27 @@ def test_training_floor_plans_are_other_buildings_than_the_heldout_ones():
     assert parse_world_spec(str(same_building))[0].heldout
     with pytest.raises(WorldError, match='floorplans'):
         parse_world_spec('floorplans:zero')
+
+
+def test_validation_worlds_are_neither_training_nor_heldout_and_dagger_cannot_drive_them():
+    validation = parse_world_spec('validation')
+    assert len(validation) == 12 and all(s.evaluation_only and not s.heldout for s in validation)
+    assert parse_world_spec('validation:3') == validation[:3]
+    names = {s.name for s in validation}
+    assert not names & {s.name for s in heldout_worlds()}
+    assert not names & {s.name for s in parse_world_spec('floorplans')}
+    assert all(s.evaluation_only for s in heldout_worlds())
+    assert not any(s.evaluation_only for s in parse_world_spec('train:20@5000, floorplans'))
+    with pytest.raises(WorldError, match='seeds in'):
+        parse_world_spec(f'train:5@{VALIDATION_SEED_BASE - 2}')
+    config = load_imitation_config(None)
+    for index, source in enumerate(validation):   # every validation world has an evaluation route
+        job = Job(index=index, source=source, route_kind='eval', seed=7, config=config)
+        world = load_world(source)
+        clearance = config['routes']['floorplan_min_clearance_m' if source.map_yaml else 'min_clearance_m']
+        bounds = route_settings(job)
+        RouteSampler(world.planning_grid, clearance).sample(np.random.default_rng([7, index]), bounds['min_length_m'],
+                                                           bounds['max_length_m'], bounds['min_turns'])
 
 
 def test_worlds_are_reproducible_and_differ_by_seed():

@@ -48,7 +48,7 @@ DEFAULTS: dict[str, Any] = {
         'rounds': 2,
         'episodes_per_round': 16,
         'expert_share': [0.5, 0.2],                 # per round: share of time the expert drives (beta)
-        'eval_worlds': 'heldout',
+        'eval_worlds': 'validation',
         'eval_episodes_per_world': 1,
     },
     'controller': {},                               # the controller's training config (model/training/dataset)

@@ -48,7 +48,9 @@ def register(subparsers) -> None:
     parser.add_argument('--worlds', default=None,
                         help='worlds the policy drives to collect data (default: config); with dagger.fresh_worlds '
                              'each round shifts their seeds to new layouts')
-    parser.add_argument('--eval-worlds', default=None, help='worlds for closed-loop success (default: config)')
+    parser.add_argument('--eval-worlds', default=None,
+                        help='worlds for closed-loop success, on which rounds are compared (default: config, '
+                             'validation; the held-out set is for reporting with evaluate-policy)')
     parser.add_argument('--eval-episodes-per-world', type=int, default=None, help='default from the config')
     parser.add_argument('--epochs', type=int, default=None,
                         help='training epochs of round 0 (default: the controller config)')
@@ -82,8 +84,8 @@ def run(args) -> int:
         if args.first_round < 0 or (args.first_round and args.checkpoint is None):
             raise DaggerError('--first-round K needs K >= 0, and K > 0 needs the --checkpoint of round K')
         plan['first_round'] = args.first_round
-        if any(source.heldout for source in plan['worlds']):
-            raise WorldError('DAgger may not drive held-out worlds (they stay unseen for evaluation)')
+        if any(source.evaluation_only for source in plan['worlds']):
+            raise WorldError('DAgger may not drive held-out or validation worlds (they stay unseen for evaluation)')
         log = run_dagger(config, plan, bags, args.out, args.checkpoint, progress=not args.no_progress)
     except (ConfigError, WorldError, DaggerError) as exc:
         print(f'dagger: {exc}', file=sys.stderr)
@@ -199,14 +201,14 @@ def round_worlds(sources: list[WorldSource], round_index: int) -> list[WorldSour
     """A round's own procedural worlds: the spec's seeds shifted by round x count (floor plans stay as given).
 
     Driving the same few layouts every round lets the policy learn them rather than the skill."""
-    from intentionnet_eval.imitation.worlds import HELDOUT_SEED_BASE, WorldError
+    from intentionnet_eval.imitation.worlds import VALIDATION_SEED_BASE, WorldError
 
     shift = round_index * len(sources)
     shifted = [source if source.map_yaml is not None else replace(source, seed=source.seed + shift)
                for source in sources]
-    if any(source.map_yaml is None and source.heldout for source in shifted):
-        raise WorldError(f'DAgger round {round_index}: fresh world seeds would reach the held-out range '
-                         f'({HELDOUT_SEED_BASE}); start the worlds spec at a lower seed or use fewer worlds')
+    if any(source.map_yaml is None and source.evaluation_only for source in shifted):
+        raise WorldError(f'DAgger round {round_index}: fresh world seeds would reach the validation range '
+                         f'({VALIDATION_SEED_BASE}); start the worlds spec at a lower seed or use fewer worlds')
     return shifted
 
 

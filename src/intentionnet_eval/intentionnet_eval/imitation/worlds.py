@@ -19,7 +19,12 @@ import numpy as np
 
 WALLED_KINDS = ('corridors', 'offices', 'halls', 'footpaths', 'mixed')
 KINDS = (*WALLED_KINDS, 'parks')
+VALIDATION_SEED_BASE = 900_000     # `validation`: choosing between checkpoints; training seeds stay below it
 HELDOUT_SEED_BASE = 1_000_000
+# Two of each walled kind, seeds whose worlds are large enough for 100-300 m routes with 3+ turns.
+VALIDATION_PROCEDURAL = (('corridors', 900005), ('offices', 900001), ('halls', 900007), ('footpaths', 900008),
+                         ('mixed', 900004), ('corridors', 900010), ('offices', 900006), ('halls', 900012),
+                         ('footpaths', 900013), ('mixed', 900014))
 HELDOUT_PROCEDURAL = tuple((kind, HELDOUT_SEED_BASE + i) for i, kind in enumerate(WALLED_KINDS * 2))
 HELDOUT_PARKS = tuple(('parks', HELDOUT_SEED_BASE + 10 + i) for i in range(3))   # `heldout-parks`, evaluated apart
 HELDOUT_FLOORPLANS = (
@@ -29,15 +34,15 @@ HELDOUT_FLOORPLANS = (
 )
 # Other maps of the held-out buildings: never trained on either.
 HELDOUT_BUILDING_MAPS = ('willow_navigation_stage/willow-full.yaml', 'turtlebot_willow/willow-2010-02-18-0.10.yaml')
+# Real floor plans of two more buildings, for `validation` (intel_map is the same Intel lab: never trained on).
+VALIDATION_FLOORPLANS = ('nus_intention_net/AS6_L5.yaml', 'ipa_test_maps/lab_intel.yaml')
+VALIDATION_BUILDING_MAPS = ('ipa_test_maps/intel_map.yaml',)
 # Real floor plans of other buildings that `floorplans[:N]` trains on (freiburg_building79 is left out: it has no
 # 30-90 m route with a turn).
 TRAINING_FLOORPLANS = (
     'nus_intention_net/COM1_L1.yaml',
-    'nus_intention_net/AS6_L5.yaml',
     'ipa_test_maps/NLB.yaml',
     'ipa_test_maps/office_e.yaml',
-    'ipa_test_maps/lab_intel.yaml',
-    'ipa_test_maps/intel_map.yaml',
     'ipa_test_maps/Freiburg52_scan.yaml',
     'ipa_test_maps/Freiburg79_scan.yaml',
     'ipa_test_maps/Freiburg101_scan.yaml',
@@ -74,7 +79,16 @@ class WorldSource:
         buildings (a floor plan from elsewhere is a training world)."""
         if self.map_yaml is None:
             return self.seed >= HELDOUT_SEED_BASE
-        return self.map_yaml.resolve() in _heldout_map_paths()
+        return self.map_yaml.resolve() in _map_paths(HELDOUT_FLOORPLANS, HELDOUT_BUILDING_MAPS)
+
+    @property
+    def evaluation_only(self) -> bool:
+        """Never driven for training data: the held-out set and the validation set that checkpoints are chosen on."""
+        if self.heldout:
+            return True
+        if self.map_yaml is None:
+            return self.seed >= VALIDATION_SEED_BASE
+        return self.map_yaml.resolve() in _map_paths(VALIDATION_FLOORPLANS, VALIDATION_BUILDING_MAPS)
 
 
 @dataclass
@@ -120,13 +134,13 @@ PEDESTRIAN_WALL_GAP_M = 0.1    # people keep to one side of a corridor, this clo
 
 
 def parse_world_spec(spec: str) -> list[WorldSource]:
-    """`KIND:N[@SEED]`, `train:N[@SEED]` (kinds in turn), `floorplans[:N]`, `heldout[:N]`, or a map YAML path,
-    comma-separated."""
+    """`KIND:N[@SEED]`, `train:N[@SEED]` (kinds in turn), `floorplans[:N]`, `validation[:N]`, `heldout[:N]`, or a
+    map YAML path, comma-separated."""
     sources: list[WorldSource] = []
     for item in (part.strip() for part in spec.split(',')):
         if not item:
             continue
-        if item.startswith('heldout'):
+        if item.startswith(('heldout', 'validation')):
             sources.extend(_heldout_item(item))
         elif item.partition(':')[0] == 'floorplans':
             sources.extend(_floorplans_item(item))
@@ -142,10 +156,10 @@ def parse_world_spec(spec: str) -> list[WorldSource]:
     return sources
 
 
-def _heldout_map_paths() -> set[Path]:
-    """Resolved paths of every map of a held-out building."""
+def _map_paths(*groups: tuple[str, ...]) -> set[Path]:
+    """Resolved paths of the maps named (relative to the occupancy root)."""
     root = default_occupancy_root()
-    return {(root / rel).resolve() for rel in (*HELDOUT_FLOORPLANS, *HELDOUT_BUILDING_MAPS)}
+    return {(root / rel).resolve() for group in groups for rel in group}
 
 
 def _floorplans_item(item: str) -> list[WorldSource]:
@@ -162,29 +176,31 @@ def _floorplans_item(item: str) -> list[WorldSource]:
 
 
 def _heldout_item(item: str) -> list[WorldSource]:
-    """`heldout` (all of the evaluation set) or `heldout:N` (its first N worlds); `heldout-parks[:N]` likewise."""
+    """`heldout` (all of the evaluation set) or `heldout:N` (its first N worlds); `heldout-parks[:N]` and
+    `validation[:N]` likewise."""
     name, _, count = item.partition(':')
-    sets = {'heldout': heldout_worlds, 'heldout-parks': lambda: [WorldSource(k, s) for k, s in HELDOUT_PARKS]}
+    sets = {'heldout': heldout_worlds, 'heldout-parks': lambda: [WorldSource(k, s) for k, s in HELDOUT_PARKS],
+            'validation': validation_worlds}
     if name not in sets or (count and not (count.isdigit() and int(count) >= 1)):
-        raise WorldError(f'world spec item "{item}": expected heldout[:N] or heldout-parks[:N]')
+        raise WorldError(f'world spec item "{item}": expected heldout[:N], heldout-parks[:N] or validation[:N]')
     worlds = sets[name]()
     return worlds[:int(count)] if count else worlds
 
 
 def _procedural_item(item: str) -> list[WorldSource]:
-    """Parse `KIND:N[@SEED]`; training items may not reach into the held-out seed range."""
+    """Parse `KIND:N[@SEED]`; training items may not reach into the validation and held-out seed ranges."""
     kind, _, rest = item.partition(':')
     count_text, _, seed_text = rest.partition('@')
     if kind not in (*KINDS, 'train'):
         raise WorldError(f'world spec item "{item}": unknown kind "{kind}" '
-                         f'(known: train, floorplans, heldout, {", ".join(KINDS)})')
+                         f'(known: train, floorplans, validation, heldout, {", ".join(KINDS)})')
     try:
         count = int(count_text or 1)
         seed = int(seed_text or 0)
     except ValueError as exc:
         raise WorldError(f'world spec item "{item}": expected KIND:COUNT[@SEED] with integers') from exc
-    if count < 1 or seed < 0 or seed + count > HELDOUT_SEED_BASE:
-        raise WorldError(f'world spec item "{item}": count must be >= 1 and seeds in [0, {HELDOUT_SEED_BASE})')
+    if count < 1 or seed < 0 or seed + count > VALIDATION_SEED_BASE:
+        raise WorldError(f'world spec item "{item}": count must be >= 1 and seeds in [0, {VALIDATION_SEED_BASE})')
     kinds = KINDS if kind == 'train' else (kind,)
     return [WorldSource(kinds[(seed + i) % len(kinds)], seed + i) for i in range(count)]
 
@@ -194,6 +210,14 @@ def heldout_worlds(data_root: Path | None = None) -> list[WorldSource]:
     root = data_root or default_occupancy_root()
     plans = [WorldSource('floorplan', 0, root / rel) for rel in HELDOUT_FLOORPLANS if (root / rel).is_file()]
     return [WorldSource(kind, seed) for kind, seed in HELDOUT_PROCEDURAL] + plans
+
+
+def validation_worlds(data_root: Path | None = None) -> list[WorldSource]:
+    """Where checkpoints are compared (never trained on, and not the held-out set they are reported on): ten
+    procedural worlds and two real floor plans."""
+    root = data_root or default_occupancy_root()
+    plans = [WorldSource('floorplan', 0, root / rel) for rel in VALIDATION_FLOORPLANS if (root / rel).is_file()]
+    return [WorldSource(kind, seed) for kind, seed in VALIDATION_PROCEDURAL] + plans
 
 
 def default_occupancy_root() -> Path:
@@ -475,5 +499,5 @@ def load_world(source: WorldSource, robot_radius: float = 0.35) -> World:
                             free=drivable.astype(bool), unknown=unknown, robot_radius=robot_radius)
     # Held-out worlds keep their fixed furniture-only scenes, so results stay comparable between releases;
     # the scenario suite (Table 2) tests people in the way.
-    people = [] if source.heldout else layout.pedestrians
+    people = [] if source.evaluation_only else layout.pedestrians
     return World(source, grid, planning, {'obstacles': layout.obstacles, 'pedestrians': people}, layout.walkways)

@@ -70,6 +70,8 @@ def add_train_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--max-minutes', type=float, default=None,
                         help='stop (and save) after this many minutes; overrides training.max_minutes')
     parser.add_argument('--resume', action='store_true', help='continue RUN/last.pt')
+    parser.add_argument('--lr', type=float, default=None,
+                        help='with --resume: go on at this learning rate instead of the saved schedule\'s')
     parser.add_argument('--json', action='store_true', help='print the run summary as JSON (no progress bar)')
 
 
@@ -97,7 +99,7 @@ def run_train(args: argparse.Namespace) -> int:
 
     try:
         summary = train(args.config, args.data, args.out, epochs=args.epochs, max_minutes=args.max_minutes,
-                        resume=args.resume, progress=not args.json)
+                        resume=args.resume, progress=not args.json, learning_rate=args.lr)
     except (CheckpointError, ConfigError, DatasetError, OSError) as exc:
         return _fail(exc)
     if int(os.environ.get('RANK', '0')) != 0:
@@ -117,7 +119,7 @@ def _torchrun(args: argparse.Namespace, nproc: int) -> int:
     command = [sys.executable, '-m', 'torch.distributed.run', '--standalone', f'--nproc-per-node={nproc}',
                '-m', 'intentionnet_controller.training', '--config', args.config, '--data', args.data,
                '--out', args.out]
-    for flag, value in (('--epochs', args.epochs), ('--max-minutes', args.max_minutes)):
+    for flag, value in (('--epochs', args.epochs), ('--max-minutes', args.max_minutes), ('--lr', args.lr)):
         if value is not None:
             command += [flag, str(value)]
     command += ['--resume'] * args.resume + ['--json'] * args.json

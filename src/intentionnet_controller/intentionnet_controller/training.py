@@ -327,8 +327,9 @@ class Trainer:
                      'frame_period_s': manifest['summary']['frame_period_s'],
                      'image_size': manifest['image_size']})
 
-    def resume_from(self, path: Path) -> None:
-        """Continue a run from its last checkpoint (weights, optimiser, schedule, counters)."""
+    def resume_from(self, path: Path, learning_rate: float | None = None) -> None:
+        """Continue a run from its last checkpoint (weights, optimiser, schedule, counters), optionally at a new
+        learning rate (later milestones still scale it)."""
         payload = read_checkpoint(path)
         if 'optimizer' not in payload:
             raise CheckpointError(f'{path}: has no optimiser state, cannot resume from it')
@@ -338,6 +339,10 @@ class Trainer:
             raise CheckpointError(f'{path}: weights do not fit this run\'s model: {exc}') from exc
         self.optimizer.load_state_dict(payload['optimizer'])
         self.scheduler.load_state_dict(payload['scheduler'])
+        if learning_rate is not None:
+            for group in self.optimizer.param_groups:
+                group['lr'] = learning_rate
+            self.scheduler._last_lr = [learning_rate] * len(self.optimizer.param_groups)
         self.epoch, self.global_step = int(payload['epoch']), int(payload['global_step'])
         # A validation loss measured on another dataset (a DAgger round's new aggregate) is no bar to beat.
         same_data = payload.get('dataset', {}).get('root') == str(self.dataset.root)
@@ -357,11 +362,12 @@ def _distributed() -> Distributed:
 
 def train(config: str | Path | dict[str, Any] | None, data_dir: str | Path, out_dir: str | Path,
           epochs: int | None = None, max_minutes: float | None = None, resume: bool = False,
-          progress: bool = True, device: str | None = None) -> dict[str, Any]:
+          progress: bool = True, device: str | None = None, learning_rate: float | None = None) -> dict[str, Any]:
     """Train a controller from a config (file or dict) on a dataset folder into out_dir.
 
     Writes out_dir/{last.pt, best.pt, config.json, summary.json, tensorboard/}; `epochs` and
-    `max_minutes` override the config (for short CPU runs); `resume` continues out_dir/last.pt.
+    `max_minutes` override the config (for short CPU runs); `resume` continues out_dir/last.pt, at
+    `learning_rate` when given (a continuation round that should move the weights less).
     Returns the summary (epochs done, best validation loss, frames/s, checkpoint paths)."""
     out_dir = Path(out_dir)
     last = out_dir / 'last.pt'
@@ -372,6 +378,9 @@ def train(config: str | Path | dict[str, Any] | None, data_dir: str | Path, out_
         config = {'model': stored['model_config'], 'training': stored['training_config']}
     elif last.exists():
         raise ConfigError(f'{out_dir}: already holds a run (last.pt); use --resume or another --out')
+    if learning_rate is not None and not (resume and learning_rate > 0):
+        raise ConfigError(f'learning rate {learning_rate}: only a positive rate for a resumed run (--resume); '
+                          'a new run takes training.base_lr from its config')
     cfg = load_config(config)
     train_cfg = cfg['training']
     if train_cfg['threads']:
@@ -385,7 +394,7 @@ def train(config: str | Path | dict[str, Any] | None, data_dir: str | Path, out_
         (out_dir / 'config.json').write_text(json.dumps(cfg, indent=2))
     trainer = Trainer(cfg, dataset, out_dir, dist, target, progress)
     if resume:
-        trainer.resume_from(last)
+        trainer.resume_from(last, learning_rate)
     summary = trainer.run(epochs if epochs is not None else train_cfg['epochs'],
                           max_minutes if max_minutes is not None else train_cfg['max_minutes'])
     summary['world_size'] = dist.world

@@ -41,6 +41,16 @@ def test_resume_continues_and_a_used_folder_is_refused(dataset_dir, tmp_path):
     assert torch.load(run / 'last.pt', weights_only=True)['epoch'] == 2
 
 
+def test_resume_at_a_new_learning_rate(dataset_dir, tmp_path):
+    run = tmp_path / 'run'
+    train(tiny_config(), dataset_dir, run, epochs=1, progress=False)
+    with pytest.raises(ConfigError, match='resumed run'):
+        train(tiny_config(), dataset_dir, tmp_path / 'new', epochs=1, progress=False, learning_rate=1e-5)
+    train(None, dataset_dir, run, epochs=2, resume=True, progress=False, learning_rate=3e-5)
+    groups = torch.load(run / 'last.pt', weights_only=True)['optimizer']['param_groups']
+    assert all(group['lr'] == pytest.approx(3e-5) for group in groups)
+
+
 def test_resume_on_another_dataset_keeps_its_own_best(dataset_dir, tmp_path):
     first = tmp_path / 'first'
     train(tiny_config(), dataset_dir, first, epochs=1, progress=False)

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import pytest
+import torch
 import yaml
 from rosbags.highlevel import AnyReader
 
@@ -92,7 +93,8 @@ def tiny_plan(**changes) -> dict:
     """A DAgger plan of one-episode rounds and one-epoch training, in process."""
     return {'rounds': 1, 'episodes': 1, 'worlds': parse_world_spec('corridors:1@7'),
             'eval_worlds': parse_world_spec('heldout:1'), 'eval_episodes': 1, 'epochs': 1,
-            'epochs_per_round': 1, 'max_minutes': None, 'seed': 0, 'workers': 1, 'fresh_worlds': True, **changes}
+            'epochs_per_round': 1, 'max_minutes': None, 'learning_rate': None, 'seed': 0, 'workers': 1,
+            'fresh_worlds': True, **changes}
 
 
 def test_a_dagger_round_runs_end_to_end(demonstrations, config, tmp_path):
@@ -132,8 +134,8 @@ def test_dagger_goes_on_from_an_earlier_run_with_its_own_round_numbers(demonstra
     bags = sorted(p for p in out.iterdir() if (p / 'metadata.yaml').is_file())
     first = run_dagger(config[1], plan, bags, tmp_path / 'first', None, progress=False)
     checkpoint = Path(first['rounds'][0]['checkpoint'])
-    later = run_dagger(config[1], {**plan, 'rounds': 1, 'first_round': 2}, bags, tmp_path / 'later', checkpoint,
-                       progress=False)
+    later = run_dagger(config[1], {**plan, 'rounds': 1, 'first_round': 2, 'learning_rate': 2e-5}, bags,
+                       tmp_path / 'later', checkpoint, progress=False)
     assert [entry['round'] for entry in later['rounds']] == [2, 3]
     evaluated, trained = later['rounds']
     assert 'training' not in evaluated and evaluated['checkpoint'] == str(checkpoint)
@@ -145,7 +147,8 @@ def test_dagger_goes_on_from_an_earlier_run_with_its_own_round_numbers(demonstra
     assert evaluation_key(checkpoint, {**plan, 'eval_episodes': 2}, config[1]) != evaluated['evaluation_key']
     shares = config[1]['dagger']['expert_share']
     assert trained['expert_share'] == shares[min(2, len(shares) - 1)]   # round 3's share, not round 1's
-    assert (tmp_path / 'later' / 'round_3' / 'train' / 'last.pt').is_file()
+    groups = torch.load(tmp_path / 'later' / 'round_3' / 'train' / 'last.pt', weights_only=True)['optimizer']
+    assert all(group['lr'] == pytest.approx(2e-5) for group in groups['param_groups'])   # --learning-rate
 
 
 def test_the_classical_baselines_drive_the_same_evaluation_routes(config):

@@ -57,6 +57,9 @@ def register(subparsers) -> None:
     parser.add_argument('--epochs-per-round', type=int, default=None,
                         help='epochs added in every later round (default: half of round 0\'s)')
     parser.add_argument('--max-minutes', type=float, default=None, help='training time limit per round')
+    parser.add_argument('--learning-rate', type=float, default=None,
+                        help='rounds that go on from earlier weights train at this rate (default: the saved '
+                             'schedule\'s)')
     add_common_arguments(parser)
     parser.set_defaults(func=run)
 
@@ -77,10 +80,13 @@ def run(args) -> int:
             'eval_worlds': parse_world_spec(args.eval_worlds or dagger['eval_worlds']),
             'eval_episodes': args.eval_episodes_per_world or dagger['eval_episodes_per_world'],
             'epochs': args.epochs, 'epochs_per_round': args.epochs_per_round, 'max_minutes': args.max_minutes,
+            'learning_rate': args.learning_rate,
             'seed': config['generate']['seed'] if args.seed is None else args.seed,
             'workers': args.workers or config['generate']['workers'],
         }
         bags = demonstration_bags(args.data)
+        if args.learning_rate is not None and args.learning_rate <= 0:
+            raise DaggerError(f'--learning-rate must be positive, got {args.learning_rate}')
         if args.first_round < 0 or (args.first_round and args.checkpoint is None):
             raise DaggerError('--first-round K needs K >= 0, and K > 0 needs the --checkpoint of round K')
         plan['first_round'] = args.first_round
@@ -234,7 +240,7 @@ def retrain(config: dict[str, Any], plan: dict[str, Any], bags: list[Path], fold
         done = int(torch.load(run_dir / 'last.pt', weights_only=True, map_location='cpu')['epoch'])
         more = plan['epochs_per_round'] or max(1, epochs // 2)
         result = train(None, dataset, run_dir, epochs=done + more, max_minutes=plan['max_minutes'], resume=True,
-                       progress=progress)
+                       learning_rate=plan['learning_rate'], progress=progress)
     shutil.rmtree(dataset, ignore_errors=True)   # rebuilt from the bags next round; frees the disk
     training = {k: result[k] for k in ('epochs_done', 'seconds', 'frames_per_s', 'best_val_loss')}
     training.update(frames=summary['frames'], hours=summary['hours'], intentions=summary['intentions'])

@@ -20,7 +20,8 @@ def register(subparsers) -> None:
     parser.add_argument('--worlds', default='train:20',
                         help='comma-separated: KIND:N[@SEED] (corridors, offices, halls, footpaths, mixed), '
                              'train:N[@SEED] (kinds in turn), floorplans[:N] (real floor plans of buildings '
-                             'outside the held-out set), heldout[:N], or a map_server YAML (default: train:20)')
+                             'outside the evaluation sets), validation[:N], heldout[:N], or a map_server YAML '
+                             '(default: train:20)')
     parser.add_argument('--episodes', type=int, required=True, help='episodes to record (spread over the worlds)')
     parser.add_argument('--out', type=Path, required=True, help='folder for the episode bags and generate.json')
     add_common_arguments(parser)

@@ -18,7 +18,7 @@ def register(subparsers) -> None:
                     'an MCAP bag with the topics of real teleoperation. `intentionnet dataset build DIR/*/` '
                     'turns them into a training set.')
     parser.add_argument('--worlds', default='train:20',
-                        help='comma-separated: KIND:N[@SEED] (corridors, offices, halls, footpaths, mixed), '
+                        help='comma-separated: KIND:N[@SEED] (corridors, offices, halls, footpaths, mixed, parks), '
                              'train:N[@SEED] (kinds in turn), floorplans[:N] (real floor plans of buildings '
                              'outside the evaluation sets), validation[:N], heldout[:N], or a map_server YAML '
                              '(default: train:20)')

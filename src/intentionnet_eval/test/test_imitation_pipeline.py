@@ -145,6 +145,11 @@ def test_dagger_goes_on_from_an_earlier_run_with_its_own_round_numbers(demonstra
     assert not (tmp_path / 'later' / 'round_2' / 'evaluation.json').exists()
     assert (tmp_path / 'later' / 'round_3' / 'evaluation.json').is_file()
     assert evaluation_key(checkpoint, {**plan, 'eval_episodes': 2}, config[1]) != evaluated['evaluation_key']
+    # Evaluated on other worlds, the earlier checkpoint is driven again and its episodes kept in its round's folder.
+    other = run_dagger(config[1], {**plan, 'first_round': 2, 'eval_worlds': parse_world_spec('corridors:1@11')}, bags,
+                       tmp_path / 'other', checkpoint, progress=False)
+    assert 'evaluation_reused_from' not in other['rounds'][0]
+    assert (tmp_path / 'other' / 'round_2' / 'evaluation.json').is_file()
     shares = config[1]['dagger']['expert_share']
     assert trained['expert_share'] == shares[min(2, len(shares) - 1)]   # round 3's share, not round 1's
     groups = torch.load(tmp_path / 'later' / 'round_3' / 'train' / 'last.pt', weights_only=True)['optimizer']

@@ -115,7 +115,8 @@ def describe(summary: dict[str, Any]) -> str:
 
 
 def write_json(path: Path, data: Any) -> None:
-    """Write JSON atomically (temp file, then rename)."""
+    """Write JSON atomically (temp file, then rename), making its folder if needed."""
+    path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f'.{path.name}.tmp')
     tmp.write_text(json.dumps(data, indent=2))
     tmp.replace(path)

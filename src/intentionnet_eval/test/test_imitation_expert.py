@@ -106,7 +106,8 @@ def test_a_route_start_where_the_body_does_not_fit_along_the_route_is_turned_unt
     from intentionnet_eval.imitation.runner import _world_bundle, route_settings
 
     config = load_imitation_config(None)
-    job = Job(index=84, source=parse_world_spec('floorplans')[3], route_kind='train', seed=81, config=config,
+    office_e = next(s for s in parse_world_spec('floorplans') if s.name == 'floorplan-office_e')
+    job = Job(index=84, source=office_e, route_kind='train', seed=81, config=config,
               dart_scale=0.0)
     _, sampler, sim = _world_bundle(job)
     bounds = route_settings(job)

@@ -112,30 +112,17 @@ class RouteSampler:
                       snap_m: float = 1.5) -> np.ndarray | None:
         """A relaxed A* route from a point (snapped to the nearest drivable cell within snap_m) to the goal, as the
         planner replans from the believed pose; None when the point is nowhere near the drivable space."""
-        start = self._nearest_drivable(start_xy, snap_m)
-        goal = self._nearest_drivable(goal_xy, snap_m)
+        from intentionnet_planner.maplite.occupancy import nearest_cell
+
+        reach = snap_m / self.grid.resolution
+        start = nearest_cell(self.drivable, self.grid.world_to_cell(*start_xy), reach)
+        goal = nearest_cell(self.drivable, self.grid.world_to_cell(*goal_xy), reach)
         if start is None or goal is None:
             return None
         cells = self._planner.paths_from(start, [goal])[0]
         if cells is None or len(cells) < 2:
             return None
         return self.relax(self._to_metres(cells))
-
-    def _nearest_drivable(self, xy: tuple[float, float], snap_m: float) -> tuple[int, int] | None:
-        """The drivable cell closest to a point, if one lies within snap_m."""
-        row, col = self.grid.world_to_cell(*xy)
-        reach = int(math.ceil(snap_m / self.grid.resolution))
-        rows, cols = self.drivable.shape
-        r0, r1 = max(row - reach, 0), min(row + reach + 1, rows)
-        c0, c1 = max(col - reach, 0), min(col + reach + 1, cols)
-        if r0 >= r1 or c0 >= c1:
-            return None
-        window = np.argwhere(self.drivable[r0:r1, c0:c1]) + (r0, c0)
-        if len(window) == 0:
-            return None
-        distance = np.hypot(window[:, 0] - row, window[:, 1] - col)
-        best = int(np.argmin(distance))
-        return (int(window[best, 0]), int(window[best, 1])) if distance[best] <= reach else None
 
     def _chain_legs(self, rng: np.random.Generator, min_length_m: float, max_length_m: float) -> np.ndarray | None:
         """Chain A* legs from a random start until the route is long enough; None on a dead end."""

@@ -140,10 +140,8 @@ def parse_world_spec(spec: str) -> list[WorldSource]:
     for item in (part.strip() for part in spec.split(',')):
         if not item:
             continue
-        if item.startswith(('heldout', 'validation')):
-            sources.extend(_heldout_item(item))
-        elif item.partition(':')[0] == 'floorplans':
-            sources.extend(_floorplans_item(item))
+        if item.partition(':')[0] in _NAMED_SETS:
+            sources.extend(_named_set_item(item))
         elif item.endswith(('.yaml', '.yml')):
             path = Path(item)
             if not path.is_file():
@@ -162,28 +160,12 @@ def _map_paths(*groups: tuple[str, ...]) -> set[Path]:
     return {(root / rel).resolve() for group in groups for rel in group}
 
 
-def _floorplans_item(item: str) -> list[WorldSource]:
-    """`floorplans` (every training floor plan under ../shared/data/occupancy) or `floorplans:N` (the first N)."""
-    _, _, count = item.partition(':')
-    if count and not (count.isdigit() and int(count) >= 1):
-        raise WorldError(f'world spec item "{item}": expected floorplans[:N]')
-    root = default_occupancy_root()
-    missing = [rel for rel in TRAINING_FLOORPLANS if not (root / rel).is_file()]
-    if missing:
-        raise WorldError(f'world spec item "{item}": training floor plans missing under {root}: {", ".join(missing)}')
-    sources = [WorldSource('floorplan', 0, (root / rel).resolve()) for rel in TRAINING_FLOORPLANS]
-    return sources[:int(count)] if count else sources
-
-
-def _heldout_item(item: str) -> list[WorldSource]:
-    """`heldout` (all of the evaluation set) or `heldout:N` (its first N worlds); `heldout-parks[:N]` and
-    `validation[:N]` likewise."""
+def _named_set_item(item: str) -> list[WorldSource]:
+    """`NAME` (a whole fixed set: heldout, heldout-parks, validation, floorplans) or `NAME:N` (its first N worlds)."""
     name, _, count = item.partition(':')
-    sets = {'heldout': heldout_worlds, 'heldout-parks': lambda: [WorldSource(k, s) for k, s in HELDOUT_PARKS],
-            'validation': validation_worlds}
-    if name not in sets or (count and not (count.isdigit() and int(count) >= 1)):
-        raise WorldError(f'world spec item "{item}": expected heldout[:N], heldout-parks[:N] or validation[:N]')
-    worlds = sets[name]()
+    if count and not (count.isdigit() and int(count) >= 1):
+        raise WorldError(f'world spec item "{item}": expected {name}[:N] with N >= 1')
+    worlds = _NAMED_SETS[name]()
     return worlds[:int(count)] if count else worlds
 
 
@@ -207,17 +189,35 @@ def _procedural_item(item: str) -> list[WorldSource]:
 
 def heldout_worlds(data_root: Path | None = None) -> list[WorldSource]:
     """The fixed evaluation set: ten procedural worlds of every kind and three real floor plans."""
+    return _fixed_set(HELDOUT_PROCEDURAL, HELDOUT_FLOORPLANS, data_root)
+
+
+def training_floorplans() -> list[WorldSource]:
+    """The real floor plans `floorplans` trains on; all of them must be there (a missing map is an error)."""
+    root = default_occupancy_root()
+    missing = [rel for rel in TRAINING_FLOORPLANS if not (root / rel).is_file()]
+    if missing:
+        raise WorldError(f'world spec "floorplans": training floor plans missing under {root}: {", ".join(missing)}')
+    return _fixed_set((), TRAINING_FLOORPLANS)
+
+
+def _fixed_set(procedural: tuple[tuple[str, int], ...], floorplans: tuple[str, ...],
+               data_root: Path | None = None) -> list[WorldSource]:
+    """Procedural (kind, seed) worlds, then the floor plans (relative to the occupancy root) that are there."""
     root = data_root or default_occupancy_root()
-    plans = [WorldSource('floorplan', 0, root / rel) for rel in HELDOUT_FLOORPLANS if (root / rel).is_file()]
-    return [WorldSource(kind, seed) for kind, seed in HELDOUT_PROCEDURAL] + plans
+    plans = [WorldSource('floorplan', 0, root / rel) for rel in floorplans if (root / rel).is_file()]
+    return [WorldSource(kind, seed) for kind, seed in procedural] + plans
 
 
 def validation_worlds(data_root: Path | None = None) -> list[WorldSource]:
     """Where checkpoints are compared (never trained on, and not the held-out set they are reported on): ten
     procedural worlds and two real floor plans."""
-    root = data_root or default_occupancy_root()
-    plans = [WorldSource('floorplan', 0, root / rel) for rel in VALIDATION_FLOORPLANS if (root / rel).is_file()]
-    return [WorldSource(kind, seed) for kind, seed in VALIDATION_PROCEDURAL] + plans
+    return _fixed_set(VALIDATION_PROCEDURAL, VALIDATION_FLOORPLANS, data_root)
+
+
+# The fixed sets a world spec names (`NAME[:N]`).
+_NAMED_SETS = {'heldout': heldout_worlds, 'heldout-parks': lambda: [WorldSource(k, s) for k, s in HELDOUT_PARKS],
+               'validation': validation_worlds, 'floorplans': training_floorplans}
 
 
 def default_occupancy_root() -> Path:
@@ -501,3 +501,4 @@ def load_world(source: WorldSource, robot_radius: float = 0.35) -> World:
     # the scenario suite (Table 2) tests people in the way.
     people = [] if source.evaluation_only else layout.pedestrians
     return World(source, grid, planning, {'obstacles': layout.obstacles, 'pedestrians': people}, layout.walkways)
+

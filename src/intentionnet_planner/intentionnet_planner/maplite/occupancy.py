@@ -77,20 +77,25 @@ class OccupancyMap:
 
     def nearest_planning_cell(self, x: float, y: float, max_distance_m: float) -> tuple[int, int] | None:
         """The inflated-free cell closest to a point within max_distance_m (Exits sit in doorways)."""
-        row, col = self.world_to_cell(x, y)
-        reach = math.ceil(max_distance_m / self.resolution)
-        r0, r1 = max(row - reach, 0), min(row + reach + 1, self.shape[0])
-        c0, c1 = max(col - reach, 0), min(col + reach + 1, self.shape[1])
-        if r0 >= r1 or c0 >= c1:
-            return None
-        rows, cols = np.nonzero(self.planning_free[r0:r1, c0:c1])
-        if rows.size == 0:
-            return None
-        dist = np.hypot(rows + r0 - row, cols + c0 - col)
-        best = int(np.argmin(dist))
-        if dist[best] * self.resolution > max_distance_m:
-            return None
-        return int(rows[best] + r0), int(cols[best] + c0)
+        return nearest_cell(self.planning_free, self.world_to_cell(x, y), max_distance_m / self.resolution)
+
+
+def nearest_cell(mask: np.ndarray, cell: tuple[int, int], reach: float) -> tuple[int, int] | None:
+    """The set cell of a mask closest to a (row, col) cell, which may lie off the grid, within `reach` cells."""
+    row, col = cell
+    span = math.ceil(reach)
+    r0, r1 = max(row - span, 0), min(row + span + 1, mask.shape[0])
+    c0, c1 = max(col - span, 0), min(col + span + 1, mask.shape[1])
+    if r0 >= r1 or c0 >= c1:
+        return None
+    rows, cols = np.nonzero(mask[r0:r1, c0:c1])
+    if rows.size == 0:
+        return None
+    dist = np.hypot(rows + r0 - row, cols + c0 - col)
+    best = int(np.argmin(dist))
+    if dist[best] > reach:
+        return None
+    return int(rows[best] + r0), int(cols[best] + c0)
 
 
 def inflate_free_space(free: np.ndarray, resolution: float, robot_radius: float) -> np.ndarray:

@@ -165,3 +165,39 @@ def test_the_classical_baselines_drive_the_same_evaluation_routes(config):
     expert, pid = (report['episodes'][name][0] for name in ('expert', 'pid'))
     assert expert['route_length_m'] == pid['route_length_m']   # the same route
     assert pid['driver'] == 'baseline' and pid['reached_goal'], pid
+
+
+def test_generate_goes_on_past_a_failing_episode_and_names_it(config, tmp_path, monkeypatch):
+    from intentionnet_eval.imitation import episode as episode_module
+
+    drive = episode_module.Episode.run
+    calls = []
+
+    def fail_the_second(self, route, policy, recorder=None):
+        calls.append(route)
+        if len(calls) == 2:
+            raise RuntimeError('the simulator lost the robot')
+        return drive(self, route, policy, recorder)
+
+    monkeypatch.setattr(episode_module.Episode, 'run', fail_the_second)
+    summary = generate(parse_world_spec('corridors:1@21'), 3, tmp_path, config[1], seed=4, workers=1,
+                       dart_scale=0.0, progress=False)
+    manifest = json.loads((tmp_path / 'generate.json').read_text())
+    assert summary['episodes'] == 2 and [e['index'] for e in manifest['episodes']] == [0, 2]
+    assert summary['failed'] == ['episode 1 on corridors-21 (seed 4) failed: RuntimeError: the simulator lost the '
+                                 'robot']
+    assert manifest['failed'][0]['index'] == 1 and 'fail_the_second' in manifest['failed'][0]['traceback']
+    bags = sorted(p.name for p in tmp_path.iterdir() if (p / 'metadata.yaml').is_file())
+    assert len(bags) == 2 and not any(name.startswith('episode_00001') for name in bags)
+    assert not any((tmp_path / '.partial').glob('*'))   # the failed episode's bag was removed, not left half-written
+
+
+def test_an_evaluation_stops_on_a_failing_episode_rather_than_report_without_it(config, tmp_path):
+    from intentionnet_eval.imitation.evaluate_command import evaluate
+    from intentionnet_eval.imitation.runner import EpisodeError
+
+    broken = tmp_path / 'broken_plan.yaml'
+    broken.write_text('image: missing.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n')
+    with pytest.raises(EpisodeError, match=r'evaluate expert: episode 1 on floorplan-broken_plan \(seed 5\) failed'):
+        evaluate({'expert': None}, parse_world_spec(f'corridors:1@11,{broken}'), 1, config[1], seed=5, workers=1,
+                 localisation='truth', progress=False)

@@ -67,6 +67,7 @@ def register(subparsers) -> None:
 def run(args) -> int:
     """Run the rounds and print the per-round closed-loop log."""
     from intentionnet_common.config import ConfigError
+    from intentionnet_eval.imitation.runner import EpisodeError
     from intentionnet_eval.imitation.worlds import WorldError, parse_world_spec
 
     try:
@@ -96,6 +97,9 @@ def run(args) -> int:
     except (ConfigError, WorldError, DaggerError) as exc:
         print(f'dagger: {exc}', file=sys.stderr)
         return 2
+    except EpisodeError as exc:   # an evaluation episode: the round's table would be missing a route
+        print(f'dagger: {exc}', file=sys.stderr)
+        return 1
     print(json.dumps(log, indent=2) if args.json else describe(log))
     return 0
 
@@ -189,7 +193,7 @@ def _score(closed_loop: dict[str, Any]) -> tuple[float, float]:
 def collect(config: dict[str, Any], plan: dict[str, Any], checkpoint: Path, out_dir: Path, beta: float,
             round_index: int, progress: bool) -> dict[str, Any]:
     """Drive the DAgger worlds with the policy/expert mixture, recording the expert's labels."""
-    from intentionnet_eval.imitation.generate_command import summarise_episodes
+    from intentionnet_eval.imitation.generate_command import summarise_run
     from intentionnet_eval.imitation.runner import Job, run_jobs
 
     sources = round_worlds(plan['worlds'], round_index) if plan['fresh_worlds'] else plan['worlds']
@@ -197,9 +201,13 @@ def collect(config: dict[str, Any], plan: dict[str, Any], checkpoint: Path, out_
                 seed=plan['seed'] + 1000 * round_index, config=config, driver='mixture', dart_scale=0.0,
                 expert_share=beta, out_dir=str(out_dir), policy_path=str(checkpoint))
             for i in range(plan['episodes'])]
-    results = list(run_jobs(jobs, plan['workers'], f'dagger round {round_index}', progress))
-    summary = summarise_episodes(results)
-    write_json(out_dir.parent / 'collected.json', {'summary': summary, 'episodes': results})
+    results = list(run_jobs(jobs, plan['workers'], f'dagger round {round_index}', progress, keep_going=True))
+    summary, manifest = summarise_run(results)
+    write_json(out_dir.parent / 'collected.json', {'summary': summary, **manifest})
+    for line in summary['failed']:
+        print(f'dagger round {round_index}: {line} (not recorded; traceback in collected.json)', file=sys.stderr)
+    if not manifest['episodes']:
+        raise DaggerError(f'dagger round {round_index}: every episode failed; see {out_dir.parent / "collected.json"}')
     return summary
 
 

@@ -44,6 +44,7 @@ def register(subparsers) -> None:
 def run(args) -> int:
     """Evaluate, print the table (or JSON), write the report."""
     from intentionnet_common.config import ConfigError
+    from intentionnet_eval.imitation.runner import EpisodeError
     from intentionnet_eval.imitation.worlds import WorldError, parse_world_spec
 
     try:
@@ -69,10 +70,14 @@ def run(args) -> int:
     if not controllers:
         print('evaluate-policy: nothing to evaluate (give --checkpoint or drop --no-expert)', file=sys.stderr)
         return 2
-    report = evaluate(controllers, sources, args.episodes_per_world or settings['episodes_per_world'], config,
-                      settings['seed'] if args.seed is None else args.seed,
-                      args.workers or config['generate']['workers'], args.localisation or settings['localisation'],
-                      progress=not args.no_progress)
+    try:
+        report = evaluate(controllers, sources, args.episodes_per_world or settings['episodes_per_world'], config,
+                          settings['seed'] if args.seed is None else args.seed,
+                          args.workers or config['generate']['workers'],
+                          args.localisation or settings['localisation'], progress=not args.no_progress)
+    except EpisodeError as exc:   # a table missing a route would look better or worse than it is
+        print(f'evaluate-policy: {exc}', file=sys.stderr)
+        return 1
     if args.out:
         write_json(args.out, report)
         plot_report(report, args.out.with_suffix('.png'))

@@ -68,7 +68,17 @@ def run(args) -> int:
     summary = generate(sources, args.episodes, args.out, config, seed, workers, dart, args.routes,
                        progress=not args.no_progress)
     print(json.dumps(summary, indent=2) if args.json else describe(summary))
-    return 0
+    return report_failures('generate', summary, args.out / 'generate.json')
+
+
+def report_failures(command: str, summary: dict[str, Any], manifest: Path) -> int:
+    """Name every failed episode on stderr; 1 if there were any (their tracebacks are in the manifest), else 0."""
+    for line in summary['failed']:
+        print(f'{command}: {line}', file=sys.stderr)
+    if summary['failed']:
+        print(f'{command}: {len(summary["failed"])} episode(s) failed and were not recorded; tracebacks in '
+              f'{manifest}', file=sys.stderr)
+    return 1 if summary['failed'] else 0
 
 
 def generate(sources, episodes: int, out_dir: Path, config: dict[str, Any], seed: int, workers: int,
@@ -80,11 +90,22 @@ def generate(sources, episodes: int, out_dir: Path, config: dict[str, Any], seed
     out_dir.mkdir(parents=True, exist_ok=True)
     jobs = [Job(index=i, source=sources[i % len(sources)], route_kind=route_kind, seed=seed, config=config,
                 driver='expert', dart_scale=dart_scale, out_dir=str(out_dir)) for i in range(episodes)]
-    results = sorted(run_jobs(jobs, workers, 'generate', progress), key=lambda r: r['index'])
-    summary = summarise_episodes(results)
+    results = sorted(run_jobs(jobs, workers, 'generate', progress, keep_going=True), key=lambda r: r['index'])
+    summary, manifest = summarise_run(results)
     summary.update(worlds=sorted({r['world'] for r in results}), dart_scale=dart_scale, seed=seed)
-    write_json(out_dir / 'generate.json', {'summary': summary, 'episodes': results})
+    write_json(out_dir / 'generate.json', {'summary': summary, **manifest})
     return summary
+
+
+def summarise_run(results: list[dict[str, Any]]) -> tuple[dict[str, Any], dict[str, list[dict[str, Any]]]]:
+    """The summary of a keep-going run (its `failed` lines name each failed episode) and the manifest's lists:
+    `episodes` that ran and `failed` records with their tracebacks."""
+    from intentionnet_eval.imitation.runner import failure_message, split_failures
+
+    episodes, failed = split_failures(results)
+    summary = summarise_episodes(episodes)
+    summary['failed'] = [failure_message(record) for record in failed]
+    return summary, {'episodes': episodes, 'failed': failed}
 
 
 def summarise_episodes(results: list[dict[str, Any]]) -> dict[str, Any]:
@@ -109,9 +130,10 @@ def summarise_episodes(results: list[dict[str, Any]]) -> dict[str, Any]:
 def describe(summary: dict[str, Any]) -> str:
     """A short human-readable summary."""
     mix = ', '.join(f'{w} {share:.0%}' for w, share in summary['intention_share'].items())
+    failed = f'; {len(summary["failed"])} failed' if summary.get('failed') else ''
     return (f'{summary["episodes"]} episodes, {summary["frames"]} frames, {summary["hours"]:.2f} h, '
             f'{summary["km"]:.2f} km; intentions: {mix}; expert success {summary["success_rate"]:.0%}, '
-            f'{summary["interventions"]} interventions')
+            f'{summary["interventions"]} interventions{failed}')
 
 
 def write_json(path: Path, data: Any) -> None:

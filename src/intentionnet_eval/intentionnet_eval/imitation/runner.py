@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import traceback
 from collections.abc import Iterator
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -86,7 +87,27 @@ def route_settings(job: Job) -> dict[str, Any]:
     return routes[job.route_kind]
 
 
+class EpisodeError(RuntimeError):
+    """An episode raised; the message names the job (world, index, seed) and the error."""
+
+
 def run_job(job: Job) -> dict[str, Any]:
+    """Run one episode; its JSON summary, or a failure record (`error`, `traceback`) when it raised.
+
+    The record travels back from a worker like a summary, so one bad world or route need not lose the rest."""
+    try:
+        return _run_episode(job)
+    except Exception as exc:  # any failure of one episode becomes its record
+        return {'index': job.index, 'world': job.source.name, 'driver': job.driver, 'seed': job.seed,
+                'error': f'{type(exc).__name__}: {exc}', 'traceback': traceback.format_exc()}
+
+
+def failure_message(record: dict[str, Any]) -> str:
+    """One line naming the failed episode."""
+    return f'episode {record["index"]} on {record["world"]} (seed {record["seed"]}) failed: {record["error"]}'
+
+
+def _run_episode(job: Job) -> dict[str, Any]:
     """Run one episode; returns its JSON summary (with the bag path when recorded)."""
     from intentionnet_eval.imitation.episode import Episode, EpisodeSettings, out_path
     from intentionnet_eval.imitation.recording import EpisodeRecorder
@@ -127,30 +148,43 @@ def _init_worker() -> None:
         pass
 
 
-def run_jobs(jobs: list[Job], workers: int, description: str, progress: bool = True) -> Iterator[dict[str, Any]]:
-    """Yield episode summaries as they finish (in-process for one worker), with a progress bar."""
+def run_jobs(jobs: list[Job], workers: int, description: str, progress: bool = True,
+             keep_going: bool = False) -> Iterator[dict[str, Any]]:
+    """Yield episode summaries as they finish (in-process for one worker), with a progress bar.
+
+    An episode that raises stops the run with EpisodeError, or with `keep_going` is yielded as its failure record
+    (recording: the others are still worth having; evaluating: a missing episode would bias the table)."""
     from tqdm import tqdm
 
     bar = tqdm(total=len(jobs), desc=description, unit='episode', disable=not progress)
+    failed = 0
     try:
-        if workers <= 1 or len(jobs) <= 1:
-            _init_worker()
-            for job in _by_world(jobs):
-                yield _advance(bar, run_job(job))
-            return
-        context = multiprocessing.get_context('spawn')
-        with context.Pool(min(workers, len(jobs)), initializer=_init_worker, maxtasksperchild=None) as pool:
-            for summary in pool.imap_unordered(run_job, _by_world(jobs), chunksize=1):
-                yield _advance(bar, summary)
+        for summary in _summaries(jobs, workers):
+            if 'error' in summary:
+                if not keep_going:
+                    raise EpisodeError(f'{description}: {failure_message(summary)}')
+                failed += 1
+            bar.update(1)
+            bar.set_postfix(world=summary['world'][:18], ok=summary.get('success', False), failed=failed)
+            yield summary
     finally:
         bar.close()
 
 
-def _advance(bar, summary: dict[str, Any]) -> dict[str, Any]:
-    """Move the bar on, showing the distance driven so far."""
-    bar.update(1)
-    bar.set_postfix(world=summary['world'][:18], ok=summary['success'])
-    return summary
+def _summaries(jobs: list[Job], workers: int) -> Iterator[dict[str, Any]]:
+    """Run the jobs here (one worker) or in a pool of spawned processes, yielding results as they finish."""
+    if workers <= 1 or len(jobs) <= 1:
+        _init_worker()
+        yield from map(run_job, _by_world(jobs))
+        return
+    context = multiprocessing.get_context('spawn')
+    with context.Pool(min(workers, len(jobs)), initializer=_init_worker, maxtasksperchild=None) as pool:
+        yield from pool.imap_unordered(run_job, _by_world(jobs), chunksize=1)
+
+
+def split_failures(results: list[dict[str, Any]]) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    """(episodes that ran, failure records) of a keep-going run."""
+    return [r for r in results if 'error' not in r], [r for r in results if 'error' in r]
 
 
 def _by_world(jobs: list[Job]) -> list[Job]:

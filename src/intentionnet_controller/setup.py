@@ -23,6 +23,7 @@ setup(
             'dataset = intentionnet_controller.commands:register_dataset',
             'train = intentionnet_controller.commands:register_train',
             'export = intentionnet_controller.commands:register_export',
+            'average = intentionnet_controller.commands:register_average',
             'replay = intentionnet_controller.replay:register',
             'play = intentionnet_controller.play:register',
         ],

@@ -1,4 +1,4 @@
-"""`intentionnet dataset build`, `intentionnet train` and `intentionnet export`: argument parsing only."""
+"""`intentionnet dataset build`, `train`, `export` and `average`: argument parsing only."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ import json
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 
 def _fail(exc: Exception) -> int:
@@ -149,4 +150,39 @@ def run_export(args: argparse.Namespace) -> int:
     except (CheckpointError, OSError) as exc:
         return _fail(exc)
     print(json.dumps(manifest, indent=2) if args.json else f'{args.out}: {", ".join(manifest["files"])}')
+    return 0
+
+
+def register_average(subparsers) -> None:
+    """`intentionnet average --out FILE CKPT CKPT...`."""
+    parser = subparsers.add_parser(
+        'average', help='average the weights of checkpoints of one lineage (a model soup)',
+        description='Writes the (weighted) mean of the weights of checkpoints that hold the same network and were '
+                    'trained from one another (DAgger rounds, continuations), as one policy file without optimiser '
+                    'state. The file records each ingredient\'s path, SHA-256 and weight. Evaluate the result '
+                    'closed-loop (evaluate-policy) before using it: averaging unrelated runs gives a useless net.')
+    parser.add_argument('checkpoints', nargs='+', type=Path, metavar='CKPT', help='two or more checkpoints')
+    parser.add_argument('--out', required=True, type=Path, metavar='FILE', help='the averaged checkpoint')
+    parser.add_argument('--weights', nargs='+', type=float, default=None, metavar='W',
+                        help='one positive weight per checkpoint (default: equal; normalised to sum to 1)')
+    parser.add_argument('--json', action='store_true', help='print what was written as JSON')
+    parser.set_defaults(func=run_average)
+
+
+def run_average(args: argparse.Namespace) -> int:
+    """Average, check the result loads as a policy, then say what was written."""
+    from . import load_policy
+    from .averaging import average_checkpoints
+    from .checkpoint import CheckpointError
+
+    try:
+        record = average_checkpoints(args.checkpoints, args.out, args.weights)
+        load_policy(args.out)
+    except (CheckpointError, OSError) as exc:
+        return _fail(exc)
+    if args.json:
+        print(json.dumps(record, indent=2))
+    else:
+        parts = ', '.join(f'{Path(i["path"]).name} x {i["weight"]:.3f}' for i in record['averaged_from'])
+        print(f'{args.out}: mean of {parts}; sha256 {record["sha256"]}')
     return 0

@@ -183,6 +183,6 @@ def run_average(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(record, indent=2))
     else:
-        parts = ', '.join(f'{Path(i["path"]).name} x {i["weight"]:.3f}' for i in record['averaged_from'])
-        print(f'{args.out}: mean of {parts}; sha256 {record["sha256"]}')
+        parts = '\n'.join(f'  {i["weight"]:.3f} x {i["path"]}' for i in record['averaged_from'])
+        print(f'{args.out}: sha256 {record["sha256"]}, the mean of\n{parts}')
     return 0

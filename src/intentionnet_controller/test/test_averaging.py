@@ -56,7 +56,7 @@ def test_the_command_line_writes_the_average_or_names_the_missing_file(tmp_path)
     a, b = saved(tmp_path / 'a.pt', 1), saved(tmp_path / 'b.pt', 2)
     command = [sys.executable, '-m', 'intentionnet_bringup.cli', 'average', str(a), str(b), '--out']
     done = subprocess.run([*command, str(tmp_path / 'soup.pt')], capture_output=True, text=True)
-    assert done.returncode == 0 and 'a.pt x 0.500, b.pt x 0.500' in done.stdout, done.stderr
+    assert done.returncode == 0 and f'0.500 x {a}\n  0.500 x {b}' in done.stdout, done.stderr
     missing = subprocess.run([*command[:-3], str(tmp_path / 'gone.pt'), str(b), '--out', str(tmp_path / 'x.pt')],
                              capture_output=True, text=True)
     assert missing.returncode == 1 and 'gone.pt: checkpoint not found' in missing.stderr

@@ -8,8 +8,11 @@ from collections import Counter
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from intentionnet_eval.imitation.config import default_config_path
 from intentionnet_eval.imitation.generate_command import add_common_arguments, load_config, write_json
+from intentionnet_eval.statistics import paired_difference, rate_interval, success_interval
 
 EXPERT = 'expert'
 BASELINES = ('dwa', 'pid')
@@ -23,7 +26,9 @@ def register(subparsers) -> None:
                     'checkpoint through load_policy, intentions from the planner\'s tracker on drifting odometry, '
                     'and with the expert on the same routes. A collision or 5 s stuck is an intervention: the '
                     'robot is put back on the route. Reports success rate, interventions per 100 m, collisions '
-                    'and mean jerk.')
+                    'and mean jerk, with 95 %% intervals (Wilson for success, a bootstrap over routes for the '
+                    'rate), and every later checkpoint against the first route by route (paired bootstrap): '
+                    'a dozen routes rarely tell two checkpoints apart.')
     parser.add_argument('--checkpoint', action='append', default=[], type=Path, metavar='FILE',
                         help='a controller checkpoint (repeatable)')
     parser.add_argument('--baseline', action='append', default=[], choices=BASELINES,
@@ -105,7 +110,17 @@ def evaluate(controllers: dict[str, str | tuple[str, str] | None], sources, epis
         results = sorted(run_jobs(jobs, workers, f'evaluate {name}', progress), key=lambda r: r['index'])
         report['controllers'][name] = aggregate(results)
         report['episodes'][name] = results
+    report['comparisons'] = compare_checkpoints(report, [n for n, c in controllers.items() if isinstance(c, str)])
     return report
+
+
+def compare_checkpoints(report: dict[str, Any], checkpoints: list[str]) -> dict[str, dict[str, Any]]:
+    """Every later checkpoint against the first, route by route (differences: later minus first)."""
+    if len(checkpoints) < 2:
+        return {}
+    first = checkpoints[0]
+    return {f'{name} - {first}': paired_difference(report['episodes'][first], report['episodes'][name])
+            for name in checkpoints[1:]}
 
 
 def aggregate(results: list[dict[str, Any]]) -> dict[str, Any]:
@@ -114,12 +129,17 @@ def aggregate(results: list[dict[str, Any]]) -> dict[str, Any]:
     route_m = sum(r['route_length_m'] for r in results)
     drifts = [r['final_drift_m'] for r in results if r['final_drift_m'] is not None]
     sim_time = sum(r['sim_time_s'] for r in results)
+    successes = sum(r['success'] for r in results)
+    rate_ci = rate_interval(np.array([r['interventions'] for r in results]),
+                            np.array([r['route_length_m'] for r in results]))
     return {
         'episodes': len(results),
-        'success_rate': round(sum(r['success'] for r in results) / n, 3),
+        'success_rate': round(successes / n, 3),
+        'success_rate_ci95': [round(x, 3) for x in success_interval(successes, len(results))],
         'reached_goal_rate': round(sum(r['reached_goal'] for r in results) / n, 3),
         'interventions': sum(r['interventions'] for r in results),
         'interventions_per_100m': round(100.0 * sum(r['interventions'] for r in results) / max(route_m, 1e-6), 3),
+        'interventions_per_100m_ci95': [round(x, 3) for x in rate_ci],
         'collisions': sum(r['collisions'] for r in results),
         'mean_jerk': round(sum(r['mean_jerk'] for r in results) / n, 3),
         'mean_speed_mps': round(sum(r['driven_m'] for r in results) / max(sim_time, 1e-6), 3),
@@ -138,12 +158,22 @@ def intervention_breakdown(events: list[dict[str, Any]]) -> dict[str, dict[str, 
 def table(report: dict[str, Any]) -> str:
     """A plain-text table, one row per controller."""
     lines = [f'{len(report["worlds"])} worlds x {report["episodes_per_world"]} routes, intentions from '
-             f'{report["localisation"]}',
-             f'{"controller":<24}{"success":>9}{"interv/100m":>13}{"collisions":>12}{"jerk":>8}{"m/s":>7}{"km":>7}']
+             f'{report["localisation"]}; [95 % intervals]',
+             f'{"controller":<24}{"success":>16}{"interv/100m":>20}{"collisions":>12}{"jerk":>8}{"m/s":>7}'
+             f'{"km":>7}']
     for name, row in report['controllers'].items():
-        lines.append(f'{name[:23]:<24}{row["success_rate"]:>9.0%}{row["interventions_per_100m"]:>13.2f}'
-                     f'{row["collisions"]:>12d}{row["mean_jerk"]:>8.2f}{row["mean_speed_mps"]:>7.2f}'
-                     f'{row["route_km"]:>7.2f}')
+        low, high = row['success_rate_ci95']
+        success = f'{row["success_rate"]:.0%} [{low:.0%}-{high:.0%}]'
+        low, high = row['interventions_per_100m_ci95']
+        rate = f'{row["interventions_per_100m"]:.2f} [{low:.2f}-{high:.2f}]'
+        lines.append(f'{name[:23]:<24}{success:>16}{rate:>20}{row["collisions"]:>12d}{row["mean_jerk"]:>8.2f}'
+                     f'{row["mean_speed_mps"]:>7.2f}{row["route_km"]:>7.2f}')
+    for pair, change in report.get('comparisons', {}).items():
+        low, high = change['success_points_ci95']
+        rate_low, rate_high = change['interventions_per_100m_ci95']
+        lines.append(f'{pair} on the same {change["routes"]} routes: success {change["success_points"]:+.0f} points '
+                     f'[{low:+.0f}, {high:+.0f}], interventions per 100 m {change["interventions_per_100m"]:+.2f} '
+                     f'[{rate_low:+.2f}, {rate_high:+.2f}]')
     for name, row in report['controllers'].items():
         if row.get('interventions'):
             causes = ', '.join(f'{k} {v}' for k, v in row['interventions_by_cause'].items())

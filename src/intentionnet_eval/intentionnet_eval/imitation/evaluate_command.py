@@ -26,7 +26,7 @@ def register(subparsers) -> None:
                     'checkpoint through load_policy, intentions from the planner\'s tracker on drifting odometry, '
                     'and with the expert on the same routes. A collision or 5 s stuck is an intervention: the '
                     'robot is put back on the route. Reports success rate, interventions per 100 m, collisions '
-                    'and mean jerk, with 95 %% intervals (Wilson for success, a bootstrap over routes for the '
+                    'and mean jerk, with 95 % intervals (Wilson for success, a bootstrap over routes for the '
                     'rate), and every later checkpoint against the first route by route (paired bootstrap): '
                     'a dozen routes rarely tell two checkpoints apart.')
     parser.add_argument('--checkpoint', action='append', default=[], type=Path, metavar='FILE',

@@ -117,3 +117,25 @@ def test_a_route_start_where_the_body_does_not_fit_along_the_route_is_turned_unt
     assert sim.collision_at(job.source.name, along) is not None
     result = run_job(job)
     assert result['success'], result
+
+
+def test_expert_keeps_the_whole_body_clear_when_a_turn_would_swing_it_into_a_wall():
+    from intentionnet_eval.imitation.expert import arc_pose, body_outline
+
+    outline = body_outline(1.1, 0.5)
+    assert outline[:, 0].min() == pytest.approx(-0.55) and outline[:, 1].max() == pytest.approx(0.25)
+    assert np.diff(np.sort(np.unique(outline[:, 0]))).max() <= 0.15 + 1e-9
+    x, y, yaw = arc_pose(Pose2D(0.0, 0.0, 0.0), 0.5, np.pi / 2, 1.0)   # a quarter circle of radius 1/pi
+    assert (x, y, yaw) == pytest.approx((1 / np.pi, 1 / np.pi, np.pi / 2))
+
+    def wall_to_the_right(points):   # a wall along y = -0.45, just beside the body's right side
+        return points[:, 1] + 0.45
+
+    route = np.stack([np.linspace(0, 20, 81), np.zeros(81)], 1)
+    driver = ExpertDriver(route, wall_to_the_right)
+    here = Pose2D(0.0, 0.0, 0.0)
+    v, w = driver._clear_of_walls(here, 0.5, -0.9)     # a hard right turn would put the right front into the wall
+    assert (v, w) != (0.5, -0.9)
+    assert driver._swept_clearance(here, v, w) >= driver.config.body_margin_m
+    assert driver._clear_of_walls(here, 0.5, 0.0) == (0.5, 0.0)   # straight on along it is fine
+    assert driver._clear_of_walls(here, 0.0, 0.0) == (0.0, 0.0)   # and standing still never starts a move

@@ -151,7 +151,9 @@ class Episode:
         following = route.polyline     # the route now followed: the sampled one until a replan
         course = RouteProgress(route.polyline)   # how far along the sampled route the robot believes it is
         last_replan = -math.inf
-        expert = ExpertDriver(route.polyline, self.sampler.clearance_at, s.expert, people_at=self._people_at)
+        robot = self.sim.world.config['robot']
+        expert = ExpertDriver(route.polyline, self.sampler.clearance_at, s.expert, people_at=self._people_at,
+                              body_m=(robot['length_m'], robot['width_m']))
         noise = DartNoise(s.dart, self.rng, s.dart_scale if s.driver == 'expert' else 0.0)
         monitor = InterventionMonitor(route.polyline, InterventionPolicy(stuck_time_s=s.stuck_time_s))
         start = Pose2D(float(route.polyline[0, 0]), float(route.polyline[0, 1]), _heading(route.polyline, 0))

@@ -41,6 +41,8 @@ class ExpertConfig:
     angular_accel_radps2: float = 2.0
     smoothing: float = 0.35               # first-order lag on commands (0: none), per step at 10 Hz
     goal_tolerance_m: float = 0.6
+    body_margin_m: float = 0.08           # the whole body, swept over the look-ahead, keeps this far from walls
+    sweep_horizon_s: float = 0.8          # how far ahead a command's swept body is checked
 
     @classmethod
     def from_dict(cls, values: dict) -> ExpertConfig:
@@ -52,12 +54,14 @@ class ExpertConfig:
 class ExpertDriver:
     """Follows a route polyline by pure pursuit; `command(...)` gives the clean (label) command."""
 
-    def __init__(self, route_xy: np.ndarray, clearance_at, config: ExpertConfig | None = None, people_at=None):
+    def __init__(self, route_xy: np.ndarray, clearance_at, config: ExpertConfig | None = None, people_at=None,
+                 body_m: tuple[float, float] = (1.1, 0.5)):
         """`clearance_at(points)`: distance to the nearest wall or furniture; `people_at(points)`: to the nearest person
-        (they move, so they are not in the map)."""
+        (they move, so they are not in the map); `body_m`: the robot's (length, width)."""
         self.config = config or ExpertConfig()
         self._clearance_at = clearance_at
         self._people_at = people_at or (lambda points: np.full(len(points), np.inf))
+        self._outline = body_outline(*body_m)
         self._command = (0.0, 0.0)
         self.follow(route_xy)
 
@@ -92,7 +96,7 @@ class ExpertDriver:
     def command(self, pose: Pose2D, dt: float) -> tuple[float, float]:
         """The clean command for this pose: what a careful operator would do now."""
         self._advance(pose)
-        wanted_v, wanted_w = self._pursuit(pose)
+        wanted_v, wanted_w = self._clear_of_walls(pose, *self._pursuit(pose))
         return self._smooth(wanted_v, wanted_w, dt)
 
     def _advance(self, pose: Pose2D, window_m: float = 4.0) -> None:
@@ -174,6 +178,40 @@ class ExpertDriver:
             return 0.0
         return cfg.avoid_gain * float(np.clip(left - right, -0.5, 0.5))
 
+    def _clear_of_walls(self, pose: Pose2D, v: float, w: float) -> tuple[float, float]:
+        """The wanted command if the whole body, swept along it, keeps the margin from walls; else the nearest command
+        that does (slower, turning in place, or steering away), then one that clears a quarter of it, else the one
+        that keeps the body farthest out. Already closer than the margin (after noise or a reset), it only asks for
+        no closer. Never standing still: that only waits for an intervention.
+
+        The corner and look-ahead checks see only the front: turning through a tight door swings the rest of a
+        1.1 m body into the frame."""
+        cfg = self.config
+        if v == 0.0 and w == 0.0:
+            return v, w   # standing still sweeps nothing
+        need = min(cfg.body_margin_m, float(self._clearance_at(self._body_points(pose, self._outline)).min()))
+        if self._swept_clearance(pose, v, w) >= need:
+            return v, w
+        turns = {w + 0.3, w - 0.3, w + 0.6, w - 0.6, 0.5 * w, 0.0}
+        commands = {(v * scale, float(np.clip(turn, -cfg.max_angular_radps, cfg.max_angular_radps)))
+                    for scale in (1.0, 0.5, 0.0) for turn in turns | {w}} - {(v, w), (0.0, 0.0)}
+        candidates = sorted(commands, key=lambda c: abs(c[0] - v) / cfg.cruise_mps
+                            + abs(c[1] - w) / cfg.max_angular_radps)
+        swept = [(self._swept_clearance(pose, cv, cw), (cv, cw)) for cv, cw in candidates]
+        for margin in (need, need / 4) if need > 0 else (need,):   # in a tight door, a closer shave beats standing
+            for clearance, command in swept:
+                if clearance >= margin:
+                    return command
+        return max(swept)[1]
+
+    def _swept_clearance(self, pose: Pose2D, v: float, w: float, steps: int = 4) -> float:
+        """The least wall clearance of the body outline at poses along the arc (v, w) over the look-ahead."""
+        points = []
+        for t in np.linspace(self.config.sweep_horizon_s / steps, self.config.sweep_horizon_s, steps):
+            x, y, yaw = arc_pose(pose, v, w, float(t))
+            points.append(self._body_points(Pose2D(x, y, yaw), self._outline))
+        return float(self._clearance_at(np.concatenate(points)).min())
+
     def _smooth(self, v: float, w: float, dt: float) -> tuple[float, float]:
         """Acceleration limits and a short lag: a person's thumb on a joystick, not a step function."""
         cfg = self.config
@@ -186,6 +224,25 @@ class ExpertDriver:
         w = last_w + float(np.clip(w - last_w, -cfg.angular_accel_radps2 * dt, cfg.angular_accel_radps2 * dt))
         self._command = (v, w)
         return v, w
+
+
+def body_outline(length_m: float, width_m: float, spacing_m: float = 0.15) -> np.ndarray:
+    """Points around the edge of the body (body frame), no farther apart than spacing_m."""
+    half_l, half_w = length_m / 2, width_m / 2
+    xs = np.linspace(-half_l, half_l, max(2, math.ceil(length_m / spacing_m) + 1))
+    ys = np.linspace(-half_w, half_w, max(2, math.ceil(width_m / spacing_m) + 1))[1:-1]
+    return np.concatenate([np.stack([xs, np.full_like(xs, half_w)], 1), np.stack([xs, np.full_like(xs, -half_w)], 1),
+                           np.stack([np.full_like(ys, half_l), ys], 1), np.stack([np.full_like(ys, -half_l), ys], 1)])
+
+
+def arc_pose(pose: Pose2D, v: float, w: float, t: float) -> tuple[float, float, float]:
+    """Where a unicycle at pose gets to after t seconds of (v, w)."""
+    if abs(w) < 1e-6:
+        return pose.x + v * t * math.cos(pose.yaw), pose.y + v * t * math.sin(pose.yaw), pose.yaw
+    yaw = pose.yaw + w * t
+    radius = v / w
+    return (pose.x + radius * (math.sin(yaw) - math.sin(pose.yaw)),
+            pose.y - radius * (math.cos(yaw) - math.cos(pose.yaw)), yaw)
 
 
 @dataclass(frozen=True)

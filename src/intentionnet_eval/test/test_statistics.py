@@ -55,3 +55,17 @@ def test_the_table_shows_intervals_and_compares_checkpoints_against_the_first():
     text = table(report)
     assert '0% [0%-28%]' in text
     assert 'new - old on the same 10 routes: success +0 points [+0, +0], interventions per 100 m -0.69' in text
+
+
+def test_the_dagger_log_shows_intervals_and_reads_rows_evaluated_before_there_were():
+    from intentionnet_eval.imitation.dagger_command import describe
+
+    new_row = aggregate(episodes([0, 1, 0, 2]))
+    old_row = {'success_rate': 0.5, 'interventions_per_100m': 1.2}   # a reused evaluation from an older dagger.json
+    log = {'best_round': 1, 'rounds': [
+        {'round': 0, 'bags': 4, 'minutes': 1.0, 'closed_loop': {'round_0': old_row}},
+        {'round': 1, 'bags': 5, 'minutes': 2.0, 'training': {'frames': 900}, 'closed_loop': {'round_1': new_row}}]}
+    text = describe(log)
+    low, high = new_row['success_rate_ci95']
+    assert f'50% [{low:.0%}-{high:.0%}]' in text.splitlines()[2]
+    assert '50%' in text.splitlines()[1] and '1.20' in text.splitlines()[1]

@@ -257,11 +257,12 @@ def retrain(config: dict[str, Any], plan: dict[str, Any], bags: list[Path], fold
 
 def describe(log: dict[str, Any]) -> str:
     """One line per round: data, closed-loop success and interventions."""
-    lines = [f'{"round":<7}{"bags":>6}{"frames":>9}{"success":>9}{"interv/100m":>13}{"minutes":>9}']
+    from intentionnet_eval.imitation.evaluate_command import with_intervals
+
+    lines = [f'{"round":<7}{"bags":>6}{"frames":>9}{"success":>16}{"interv/100m":>20}{"minutes":>9}  [95 % intervals]']
     for entry in log['rounds']:
-        row = next(iter(entry['closed_loop'].values()))
+        success, rate = with_intervals(next(iter(entry['closed_loop'].values())))
         frames = entry.get('training', {}).get('frames', 0)
-        lines.append(f'{entry["round"]:<7}{entry["bags"]:>6}{frames:>9}{row["success_rate"]:>9.0%}'
-                     f'{row["interventions_per_100m"]:>13.2f}{entry["minutes"]:>9.1f}')
+        lines.append(f'{entry["round"]:<7}{entry["bags"]:>6}{frames:>9}{success:>16}{rate:>20}{entry["minutes"]:>9.1f}')
     lines.append(f'best round: {log["best_round"]} (copied to best_closed_loop.pt)')
     return '\n'.join(lines)

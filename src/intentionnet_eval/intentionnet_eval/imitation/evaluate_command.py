@@ -162,10 +162,7 @@ def table(report: dict[str, Any]) -> str:
              f'{"controller":<24}{"success":>16}{"interv/100m":>20}{"collisions":>12}{"jerk":>8}{"m/s":>7}'
              f'{"km":>7}']
     for name, row in report['controllers'].items():
-        low, high = row['success_rate_ci95']
-        success = f'{row["success_rate"]:.0%} [{low:.0%}-{high:.0%}]'
-        low, high = row['interventions_per_100m_ci95']
-        rate = f'{row["interventions_per_100m"]:.2f} [{low:.2f}-{high:.2f}]'
+        success, rate = with_intervals(row)
         lines.append(f'{name[:23]:<24}{success:>16}{rate:>20}{row["collisions"]:>12d}{row["mean_jerk"]:>8.2f}'
                      f'{row["mean_speed_mps"]:>7.2f}{row["route_km"]:>7.2f}')
     for pair, change in report.get('comparisons', {}).items():
@@ -180,6 +177,15 @@ def table(report: dict[str, Any]) -> str:
             words = ', '.join(f'{k} {v}' for k, v in row['interventions_by_word'].items())
             lines.append(f'{name[:23]}: interventions by cause: {causes}; by word: {words}')
     return '\n'.join(lines)
+
+
+def with_intervals(row: dict[str, Any]) -> tuple[str, str]:
+    """'33% [14%-61%]' and '1.16 [0.55-1.83]' for a table row (no interval for rows evaluated before there were)."""
+    success, rate = f'{row["success_rate"]:.0%}', f'{row["interventions_per_100m"]:.2f}'
+    if 'success_rate_ci95' in row:
+        (low, high), (rate_low, rate_high) = row['success_rate_ci95'], row['interventions_per_100m_ci95']
+        success, rate = f'{success} [{low:.0%}-{high:.0%}]', f'{rate} [{rate_low:.2f}-{rate_high:.2f}]'
+    return success, rate
 
 
 def plot_report(report: dict[str, Any], path: Path) -> None:

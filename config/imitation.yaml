@@ -29,7 +29,7 @@ dagger:
   episodes_per_round: 16
   expert_share: [0.5, 0.3, 0.2, 0.1]   # beta of rounds 1, 2, ...: the expert's command executed this share of the time
   eval_worlds: validation   # rounds are compared (and best_closed_loop.pt chosen) here; report on heldout
-  eval_episodes_per_world: 1
+  eval_episodes_per_world: 3     # 36 validation routes: fewer rarely tell two rounds apart (models/decision_sim.md)
 controller:                  # the controller training config (see config/models/decision_small.yaml)
   model:
     architecture: decision

@@ -3,11 +3,12 @@ ICML 2022). Checkpoints of one lineage sit in one basin, and their average can d
 
 from __future__ import annotations
 
-import hashlib
 from pathlib import Path
 from typing import Any
 
 import torch
+
+from intentionnet_common.files import file_sha256
 
 from .checkpoint import CheckpointError, read_checkpoint, save_checkpoint
 
@@ -36,7 +37,7 @@ def average_checkpoints(sources: list[Path], target: Path, weights: list[float] 
     state = {name: _mean_tensor(name, [p['state_dict'][name] for p in payloads], [w / total for w in weights],
                                 sources)
              for name in payloads[0]['state_dict']}
-    ingredients = [{'path': str(path), 'sha256': hashlib.sha256(Path(path).read_bytes()).hexdigest(),
+    ingredients = [{'path': str(path), 'sha256': file_sha256(path),
                     'weight': round(w / total, 6)} for path, w in zip(sources, weights, strict=True)]
     averaged = {key: payloads[0][key] for key in KEPT_KEYS if key in payloads[0]}
     averaged.update(state_dict=state, averaged_from=ingredients)
@@ -45,7 +46,7 @@ def average_checkpoints(sources: list[Path], target: Path, weights: list[float] 
                                if key in payloads[0]['dataset']}
     save_checkpoint(target, averaged)
     return {'checkpoint': str(target), 'averaged_from': ingredients,
-            'sha256': hashlib.sha256(Path(target).read_bytes()).hexdigest()}
+            'sha256': file_sha256(target)}
 
 
 def _check_compatible(first: Path, reference: dict[str, Any], path: Path, payload: dict[str, Any]) -> None:

@@ -21,8 +21,9 @@ def success_interval(successes: int, routes: int) -> tuple[float, float]:
     return float(interval.low), float(interval.high)
 
 
-def rate_interval(counts: np.ndarray, lengths_m: np.ndarray) -> tuple[float, float]:
-    """Percentile bootstrap over routes of events per 100 m of route (the ratio of sums, routes resampled whole)."""
+def rate_interval(counts, lengths_m) -> tuple[float, float]:
+    """Percentile bootstrap over routes of events per 100 m of route (the ratio of sums, routes resampled whole);
+    `counts` and `lengths_m` are sequences, one entry per route."""
     return _bootstrap((np.asarray(counts, float), np.asarray(lengths_m, float)), _per_100m)
 
 

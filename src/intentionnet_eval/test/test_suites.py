@@ -158,7 +158,7 @@ def tiny_checkpoint(path: Path, architecture: str) -> Path:
 
 
 def test_learned_rows_run_through_load_policy_and_record_the_checkpoint_hash(tmp_path):
-    from intentionnet_eval.suites.drivers import file_sha256
+    from intentionnet_common.files import file_sha256
 
     dlm = tiny_checkpoint(tmp_path / 'dlm.pt', 'decision')
     lpe = tiny_checkpoint(tmp_path / 'lpe.pt', 'intentionnet_lpe')

@@ -193,7 +193,7 @@ def _score(closed_loop: dict[str, Any]) -> tuple[float, float]:
 def collect(config: dict[str, Any], plan: dict[str, Any], checkpoint: Path, out_dir: Path, beta: float,
             round_index: int, progress: bool) -> dict[str, Any]:
     """Drive the DAgger worlds with the policy/expert mixture, recording the expert's labels."""
-    from intentionnet_eval.imitation.generate_command import summarise_run
+    from intentionnet_eval.imitation.generate_command import report_failures, summarise_run
     from intentionnet_eval.imitation.runner import Job, run_jobs
 
     sources = round_worlds(plan['worlds'], round_index) if plan['fresh_worlds'] else plan['worlds']
@@ -204,8 +204,7 @@ def collect(config: dict[str, Any], plan: dict[str, Any], checkpoint: Path, out_
     results = list(run_jobs(jobs, plan['workers'], f'dagger round {round_index}', progress, keep_going=True))
     summary, manifest = summarise_run(results)
     write_json(out_dir.parent / 'collected.json', {'summary': summary, **manifest})
-    for line in summary['failed']:
-        print(f'dagger round {round_index}: {line} (not recorded; traceback in collected.json)', file=sys.stderr)
+    report_failures(f'dagger round {round_index}', summary, out_dir.parent / 'collected.json')
     if not manifest['episodes']:
         raise DaggerError(f'dagger round {round_index}: every episode failed; see {out_dir.parent / "collected.json"}')
     return summary

@@ -8,8 +8,6 @@ from collections import Counter
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from intentionnet_eval.imitation.config import default_config_path
 from intentionnet_eval.imitation.generate_command import add_common_arguments, load_config, write_json
 from intentionnet_eval.statistics import paired_difference, rate_interval, success_interval
@@ -130,8 +128,7 @@ def aggregate(results: list[dict[str, Any]]) -> dict[str, Any]:
     drifts = [r['final_drift_m'] for r in results if r['final_drift_m'] is not None]
     sim_time = sum(r['sim_time_s'] for r in results)
     successes = sum(r['success'] for r in results)
-    rate_ci = rate_interval(np.array([r['interventions'] for r in results]),
-                            np.array([r['route_length_m'] for r in results]))
+    rate_ci = rate_interval([r['interventions'] for r in results], [r['route_length_m'] for r in results])
     return {
         'episodes': len(results),
         'success_rate': round(successes / n, 3),

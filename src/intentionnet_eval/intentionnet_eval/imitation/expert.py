@@ -227,22 +227,19 @@ class ExpertDriver:
 
 
 def body_outline(length_m: float, width_m: float, spacing_m: float = 0.15) -> np.ndarray:
-    """Points around the edge of the body (body frame), no farther apart than spacing_m."""
-    half_l, half_w = length_m / 2, width_m / 2
-    xs = np.linspace(-half_l, half_l, max(2, math.ceil(length_m / spacing_m) + 1))
-    ys = np.linspace(-half_w, half_w, max(2, math.ceil(width_m / spacing_m) + 1))[1:-1]
-    return np.concatenate([np.stack([xs, np.full_like(xs, half_w)], 1), np.stack([xs, np.full_like(xs, -half_w)], 1),
-                           np.stack([np.full_like(ys, half_l), ys], 1), np.stack([np.full_like(ys, -half_l), ys], 1)])
+    """The edge points of the simulator's footprint lattice (body frame), no farther apart than spacing_m."""
+    from intentionnet_bridge.sim.collision import footprint_points  # the simulator imports MuJoCo: only when driving
+
+    points = footprint_points(length_m, width_m, spacing_m)
+    edge = np.isclose(np.abs(points[:, 0]), length_m / 2) | np.isclose(np.abs(points[:, 1]), width_m / 2)
+    return points[edge]
 
 
 def arc_pose(pose: Pose2D, v: float, w: float, t: float) -> tuple[float, float, float]:
-    """Where a unicycle at pose gets to after t seconds of (v, w)."""
-    if abs(w) < 1e-6:
-        return pose.x + v * t * math.cos(pose.yaw), pose.y + v * t * math.sin(pose.yaw), pose.yaw
-    yaw = pose.yaw + w * t
-    radius = v / w
-    return (pose.x + radius * (math.sin(yaw) - math.sin(pose.yaw)),
-            pose.y - radius * (math.cos(yaw) - math.cos(pose.yaw)), yaw)
+    """Where a unicycle at pose gets to after t seconds of (v, w): the simulator's exact SE(2) motion."""
+    from intentionnet_bridge.sim.motion import integrate
+
+    return integrate(pose.x, pose.y, pose.yaw, np.array([v, 0.0, w]), t)
 
 
 @dataclass(frozen=True)

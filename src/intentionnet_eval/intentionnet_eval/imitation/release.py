@@ -5,7 +5,6 @@ Usage: python -m intentionnet_eval.imitation.release RUN/last.pt models/decision
 
 from __future__ import annotations
 
-import hashlib
 import sys
 from pathlib import Path
 
@@ -14,13 +13,14 @@ TRAINING_ONLY_KEYS = ('optimizer', 'scheduler')
 
 def release_checkpoint(source: Path, target: Path) -> str:
     """Write target without the training-only state; returns its SHA-256. The result still loads with load_policy."""
+    from intentionnet_common.files import file_sha256
     from intentionnet_controller import load_policy
     from intentionnet_controller.checkpoint import read_checkpoint, save_checkpoint
 
     payload = read_checkpoint(source)
     save_checkpoint(target, {k: v for k, v in payload.items() if k not in TRAINING_ONLY_KEYS})
     load_policy(target)   # fails loudly (CheckpointError naming the file) if anything needed was dropped
-    return hashlib.sha256(Path(target).read_bytes()).hexdigest()
+    return file_sha256(target)
 
 
 def main(argv: list[str] | None = None) -> int:

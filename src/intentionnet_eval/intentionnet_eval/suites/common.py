@@ -48,7 +48,7 @@ class SuiteContext:
 
     def checkpoints(self) -> dict[str, dict[str, str | None]]:
         """Path and SHA-256 of each learned controller's checkpoint (None when missing), for the results."""
-        from intentionnet_eval.suites.drivers import file_sha256
+        from intentionnet_common.files import file_sha256
 
         info = {}
         for name in LEARNED:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import hashlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -88,12 +87,3 @@ class PolicyDriver:
     def act(self, obs: Observation) -> tuple[float, float]:
         """One policy step on the three cameras and the intention."""
         return self.policy.step(obs.images, obs.lpe if self.lpe else obs.word)
-
-
-def file_sha256(path: Path) -> str:
-    """The checkpoint's content hash, stored with every result so a table names exactly what it measured."""
-    digest = hashlib.sha256()
-    with open(path, 'rb') as handle:
-        for block in iter(lambda: handle.read(1 << 20), b''):
-            digest.update(block)
-    return digest.hexdigest()

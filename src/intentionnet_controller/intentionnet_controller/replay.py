@@ -20,13 +20,24 @@ def correlation(a: np.ndarray, b: np.ndarray) -> float | None:
     return float(np.corrcoef(a, b)[0, 1])
 
 
+def gain(recorded: np.ndarray, predicted: np.ndarray) -> float | None:
+    """Least-squares slope of predicted on recorded: below 1, the controller averages the recorded command towards
+    its mean (an under-fitted imitator turns too little); None where the recording is constant."""
+    if len(recorded) < 2 or np.std(recorded) < 1e-9:
+        return None
+    centred = recorded - recorded.mean()
+    return float(np.dot(centred, predicted - predicted.mean()) / np.dot(centred, centred))
+
+
 def metrics(recorded: np.ndarray, predicted: np.ndarray) -> dict[str, Any]:
-    """MAE and correlation of linear and angular velocity over (N, 2) arrays."""
+    """MAE, correlation and gain of linear and angular velocity over (N, 2) arrays."""
     error = np.abs(recorded - predicted)
     return {'frames': len(recorded),
             'mae_linear_mps': float(error[:, 0].mean()), 'mae_angular_radps': float(error[:, 1].mean()),
             'corr_linear': correlation(recorded[:, 0], predicted[:, 0]),
-            'corr_angular': correlation(recorded[:, 1], predicted[:, 1])}
+            'corr_angular': correlation(recorded[:, 1], predicted[:, 1]),
+            'gain_linear': gain(recorded[:, 0], predicted[:, 0]),
+            'gain_angular': gain(recorded[:, 1], predicted[:, 1])}
 
 
 def replay(bag: str | Path, checkpoint: str | Path, stride: int | None = None, config: str | Path | None = None,
@@ -175,10 +186,11 @@ def run(args: argparse.Namespace) -> int:
     for word, m in {**result['per_intention'], 'all': result['overall'] or {}}.items():
         if m:
             print(f'  {word:>8}: {m["frames"]:6d} frames  MAE {m["mae_linear_mps"]:.3f} m/s '
-                  f'{m["mae_angular_radps"]:.3f} rad/s  r {_r(m["corr_linear"])} / {_r(m["corr_angular"])}')
+                  f'{m["mae_angular_radps"]:.3f} rad/s  r {_r(m["corr_linear"])} / {_r(m["corr_angular"])}  '
+                  f'gain {_r(m["gain_linear"])} / {_r(m["gain_angular"])}')
     return 0
 
 
 def _r(value: float | None) -> str:
-    """A correlation for people: two decimals, n/a where undefined."""
+    """A correlation or gain for people: two decimals, n/a where undefined."""
     return 'n/a' if value is None else f'{value:.2f}'

@@ -12,7 +12,7 @@ import torch
 from intentionnet_controller.checkpoint import model_from_checkpoint
 from intentionnet_controller.commands import run_export
 from intentionnet_controller.export import flatten_state
-from intentionnet_controller.replay import metrics, run
+from intentionnet_controller.replay import gain, metrics, run
 
 
 def test_replay_reports_per_intention_and_writes_csv_and_png(bag, checkpoint, tmp_path, capsys):
@@ -28,12 +28,20 @@ def test_replay_reports_per_intention_and_writes_csv_and_png(bag, checkpoint, tm
     assert (tmp_path / 'plot.png').read_bytes()[:4] == b'\x89PNG'
 
 
-def test_metrics_are_mae_and_correlation():
+def test_metrics_are_mae_correlation_and_gain():
     recorded = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, -1.0]])
     m = metrics(recorded, recorded * [2.0, 1.0] + [0.0, 0.5])
     assert m['mae_linear_mps'] == pytest.approx(1.0) and m['mae_angular_radps'] == pytest.approx(0.5)
     assert m['corr_linear'] == pytest.approx(1.0) and m['corr_angular'] == pytest.approx(1.0)
+    assert m['gain_linear'] == pytest.approx(2.0) and m['gain_angular'] == pytest.approx(1.0)
     assert metrics(np.ones((3, 2)), recorded)['corr_linear'] is None
+    assert metrics(np.ones((3, 2)), recorded)['gain_linear'] is None
+
+
+def test_gain_shows_a_controller_that_turns_a_third_as_much():
+    recorded = np.random.default_rng(0).normal(0.0, 0.5, 500)
+    noise = np.random.default_rng(1).normal(0.0, 0.05, 500)
+    assert gain(recorded, recorded / 3.0 + 0.1 + noise) == pytest.approx(1 / 3, abs=0.03)
 
 
 def test_replay_names_a_bad_checkpoint(bag, tmp_path, capsys):

@@ -180,10 +180,11 @@ class SimDriver:
             self.scan_pub.publish(scan_message(self.sim.scan(), stamp))
 
     def on_teleport(self, msg: PoseStamped) -> None:
-        """sim/teleport: move the robot to the free pose nearest the asked one, on the layer in header.frame_id."""
+        """sim/teleport: move the robot to the free pose nearest the asked one where it can turn on the spot (else
+        the nearest free one), on the layer in header.frame_id."""
         pose = pose2d_from_msg(msg.pose)
         try:
-            pose = self.sim.free_pose_near(msg.header.frame_id, pose.x, pose.y, pose.yaw)
+            pose = self.sim.free_pose_near(msg.header.frame_id, pose.x, pose.y, pose.yaw, room_to_turn=True)
             self.sim.teleport(msg.header.frame_id, pose)
         except ValueError as exc:
             self.node.get_logger().error(f'teleport refused: {exc}')

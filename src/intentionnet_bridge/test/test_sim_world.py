@@ -104,6 +104,17 @@ def test_obstacles_collide_move_and_show(world, floor_plan):
     sim.close()
 
 
+def test_an_intervention_sets_the_robot_down_where_it_can_turn(sim, floor_plan):
+    beside_wall = Pose2D(5.0, 0.2 + 0.25 + 0.1, 0.0)   # 10 cm from the south wall (y = 0.2 m), facing along it
+    assert sim.free_pose_near(floor_plan.map_id, beside_wall.x, beside_wall.y, 0.0) == beside_wall
+    turn_clear = sim.free_pose_near(floor_plan.map_id, beside_wall.x, beside_wall.y, 0.0, room_to_turn=True)
+    assert turn_clear.yaw == 0.0 and 0.2 + 0.6 < turn_clear.y < 1.2 and abs(turn_clear.x - 5.0) < 0.5
+    sim.teleport(floor_plan.map_id, turn_clear)
+    assert not any(sim.step(0.0, 1.0).collision for _ in range(40))   # a whole turn on the spot
+    sim.teleport(floor_plan.map_id, beside_wall)
+    assert any(sim.step(0.0, 1.0).collision for _ in range(40))
+
+
 def test_scan_sees_walls_and_obstacles(sim, floor_plan):
     sim.reset(floor_plan.map_id, Pose2D(5.0, 6.0, 0.0))
     scan = sim.scan()

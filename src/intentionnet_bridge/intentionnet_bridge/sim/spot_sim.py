@@ -29,6 +29,7 @@ SIM_DEFAULTS: dict[str, Any] = {
     'exit_radius_m': 1.0,
     'door_alignment': 0.3,     # cos of the heading off a door's outward direction needed to go through it (~73 deg)
 }
+FREE_POSE_SEARCH_M = 1.5       # how far from the asked point an intervention may set the robot down
 
 
 @dataclass(frozen=True)
@@ -193,16 +194,29 @@ class SpotSim:
         limit = self.config['door_alignment']
         return alignment > limit if leaving else alignment < -limit
 
-    def free_pose_near(self, layer: str, x: float, y: float, yaw: float) -> Pose2D:
-        """The collision-free pose closest to (x, y) keeping the heading (rings of 0.1 m), else another heading."""
-        for heading in (yaw, *(yaw + k * math.pi / 4 for k in (1, -1, 2, -2, 3, -3, 4))):
-            for radius in np.arange(0.0, 1.51, 0.1):
+    def free_pose_near(self, layer: str, x: float, y: float, yaw: float, room_to_turn: bool = False) -> Pose2D:
+        """The collision-free pose closest to (x, y) keeping the heading (rings of 0.1 m), else another heading.
+
+        room_to_turn: first the closest pose where the robot can also turn on the spot, as an operator sets it
+        down clear of a wall; a route hugging a wall would otherwise put it where its first turn hits again."""
+        if room_to_turn:
+            for pose in self._poses_near(x, y, (yaw,)):
+                if all(self.collision_at(layer, Pose2D(pose.x, pose.y, pose.yaw + k * math.pi / 8)) is None
+                       for k in range(16)):
+                    return pose
+        for pose in self._poses_near(x, y, (yaw, *(yaw + k * math.pi / 4 for k in (1, -1, 2, -2, 3, -3, 4)))):
+            if self.collision_at(layer, pose) is None:
+                return pose
+        raise WorldError(f'no free pose within {FREE_POSE_SEARCH_M} m of ({x:.2f}, {y:.2f}) on layer "{layer}"')
+
+    @staticmethod
+    def _poses_near(x: float, y: float, headings: tuple[float, ...]):
+        """Candidate poses per heading, in rings of 0.1 m out to FREE_POSE_SEARCH_M around (x, y)."""
+        for heading in headings:
+            for radius in np.arange(0.0, FREE_POSE_SEARCH_M + 0.01, 0.1):
                 for angle in np.linspace(0, 2 * math.pi, max(1, int(radius * 40)), endpoint=False):
-                    pose = Pose2D(float(x + radius * math.cos(angle)), float(y + radius * math.sin(angle)),
-                                  wrap_angle(float(heading)))
-                    if self.collision_at(layer, pose) is None:
-                        return pose
-        raise WorldError(f'no free pose within 1.5 m of ({x:.2f}, {y:.2f}) on layer "{layer}"')
+                    yield Pose2D(float(x + radius * math.cos(angle)), float(y + radius * math.sin(angle)),
+                                 wrap_angle(float(heading)))
 
     _free_pose_near = free_pose_near  # the name intentionnet_eval's imitation episodes call
 

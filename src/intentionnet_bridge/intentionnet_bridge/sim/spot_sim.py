@@ -201,13 +201,17 @@ class SpotSim:
         down clear of a wall; a route hugging a wall would otherwise put it where its first turn hits again."""
         if room_to_turn:
             for pose in self._poses_near(x, y, (yaw,)):
-                if all(self.collision_at(layer, Pose2D(pose.x, pose.y, pose.yaw + k * math.pi / 8)) is None
-                       for k in range(16)):
+                if self._can_turn_at(layer, pose):
                     return pose
         for pose in self._poses_near(x, y, (yaw, *(yaw + k * math.pi / 4 for k in (1, -1, 2, -2, 3, -3, 4)))):
             if self.collision_at(layer, pose) is None:
                 return pose
         raise WorldError(f'no free pose within {FREE_POSE_SEARCH_M} m of ({x:.2f}, {y:.2f}) on layer "{layer}"')
+
+    def _can_turn_at(self, layer: str, pose: Pose2D) -> bool:
+        """Whether the footprint is free at every sixteenth of a turn about the pose."""
+        return all(self.collision_at(layer, Pose2D(pose.x, pose.y, pose.yaw + k * math.pi / 8)) is None
+                   for k in range(16))
 
     @staticmethod
     def _poses_near(x: float, y: float, headings: tuple[float, ...]):
@@ -217,8 +221,6 @@ class SpotSim:
                 for angle in np.linspace(0, 2 * math.pi, max(1, int(radius * 40)), endpoint=False):
                     yield Pose2D(float(x + radius * math.cos(angle)), float(y + radius * math.sin(angle)),
                                  wrap_angle(float(heading)))
-
-    _free_pose_near = free_pose_near  # the name intentionnet_eval's imitation episodes call
 
     # -- sensors ---------------------------------------------------------------------------------
     def render(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

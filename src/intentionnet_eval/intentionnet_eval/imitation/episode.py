@@ -280,7 +280,7 @@ class Episode:
             candidate = Pose2D(pose.x, pose.y, pose.yaw + heading_offset)
             if self.sim.collision_at(layer, candidate) is None:
                 return candidate
-        return self.sim._free_pose_near(layer, pose.x, pose.y, pose.yaw)
+        return self.sim.free_pose_near(layer, pose.x, pose.y, pose.yaw)
 
     def _lpe(self, estimate: Pose2D, past: list[tuple[float, float]], following: np.ndarray) -> np.ndarray:
         """The LPE image at the believed pose: the map, where the robot has been, where the route goes."""

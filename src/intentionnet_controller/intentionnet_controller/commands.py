@@ -73,6 +73,8 @@ def add_train_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--resume', action='store_true', help='continue RUN/last.pt')
     parser.add_argument('--lr', type=float, default=None,
                         help='with --resume: go on at this learning rate instead of the saved schedule\'s')
+    parser.add_argument('--dropout', type=float, default=None,
+                        help='with --resume: go on at this dropout rate instead of the saved model\'s')
     parser.add_argument('--json', action='store_true', help='print the run summary as JSON (no progress bar)')
 
 
@@ -100,7 +102,8 @@ def run_train(args: argparse.Namespace) -> int:
 
     try:
         summary = train(args.config, args.data, args.out, epochs=args.epochs, max_minutes=args.max_minutes,
-                        resume=args.resume, progress=not args.json, learning_rate=args.lr)
+                        resume=args.resume, progress=not args.json, learning_rate=args.lr,
+                        dropout=args.dropout)
     except (CheckpointError, ConfigError, DatasetError, OSError) as exc:
         return _fail(exc)
     if int(os.environ.get('RANK', '0')) != 0:
@@ -120,7 +123,8 @@ def _torchrun(args: argparse.Namespace, nproc: int) -> int:
     command = [sys.executable, '-m', 'torch.distributed.run', '--standalone', f'--nproc-per-node={nproc}',
                '-m', 'intentionnet_controller.training', '--config', args.config, '--data', args.data,
                '--out', args.out]
-    for flag, value in (('--epochs', args.epochs), ('--max-minutes', args.max_minutes), ('--lr', args.lr)):
+    for flag, value in (('--epochs', args.epochs), ('--max-minutes', args.max_minutes), ('--lr', args.lr),
+                        ('--dropout', args.dropout)):
         if value is not None:
             command += [flag, str(value)]
     command += ['--resume'] * args.resume + ['--json'] * args.json

@@ -362,12 +362,14 @@ def _distributed() -> Distributed:
 
 def train(config: str | Path | dict[str, Any] | None, data_dir: str | Path, out_dir: str | Path,
           epochs: int | None = None, max_minutes: float | None = None, resume: bool = False,
-          progress: bool = True, device: str | None = None, learning_rate: float | None = None) -> dict[str, Any]:
+          progress: bool = True, device: str | None = None, learning_rate: float | None = None,
+          dropout: float | None = None) -> dict[str, Any]:
     """Train a controller from a config (file or dict) on a dataset folder into out_dir.
 
     Writes out_dir/{last.pt, best.pt, config.json, summary.json, tensorboard/}; `epochs` and
     `max_minutes` override the config (for short CPU runs); `resume` continues out_dir/last.pt, at
-    `learning_rate` when given (a continuation round that should move the weights less).
+    `learning_rate` when given (a continuation round that should move the weights less) and at
+    `dropout` when given (the weights fit any rate; the small DECISION fits its data better without).
     Returns the summary (epochs done, best validation loss, frames/s, checkpoint paths)."""
     out_dir = Path(out_dir)
     last = out_dir / 'last.pt'
@@ -381,6 +383,11 @@ def train(config: str | Path | dict[str, Any] | None, data_dir: str | Path, out_
     if learning_rate is not None and not (resume and learning_rate > 0):
         raise ConfigError(f'learning rate {learning_rate}: only a positive rate for a resumed run (--resume); '
                           'a new run takes training.base_lr from its config')
+    if dropout is not None:
+        if not (resume and 0.0 <= dropout < 1.0):
+            raise ConfigError(f'dropout {dropout}: only a rate in [0, 1) for a resumed run (--resume); '
+                              'a new run takes model.dropout from its config')
+        config['model']['dropout'] = dropout
     cfg = load_config(config)
     train_cfg = cfg['training']
     if train_cfg['threads']:

@@ -51,6 +51,18 @@ def test_resume_at_a_new_learning_rate(dataset_dir, tmp_path):
     assert all(group['lr'] == pytest.approx(3e-5) for group in groups)
 
 
+def test_resume_at_a_new_dropout_rate(dataset_dir, tmp_path):
+    run = tmp_path / 'run'
+    train(tiny_config(), dataset_dir, run, epochs=1, progress=False)
+    with pytest.raises(ConfigError, match='resumed run'):
+        train(tiny_config(), dataset_dir, tmp_path / 'new', epochs=1, progress=False, dropout=0.0)
+    with pytest.raises(ConfigError, match=r'dropout 1\.0'):
+        train(None, dataset_dir, run, epochs=2, resume=True, progress=False, dropout=1.0)
+    train(None, dataset_dir, run, epochs=2, resume=True, progress=False, dropout=0.0)
+    assert torch.load(run / 'last.pt', weights_only=True)['model_config']['dropout'] == 0.0
+    assert json.loads((run / 'config.json').read_text())['model']['dropout'] == 0.0
+
+
 def test_resume_on_another_dataset_keeps_its_own_best(dataset_dir, tmp_path):
     first = tmp_path / 'first'
     train(tiny_config(), dataset_dir, first, epochs=1, progress=False)

@@ -65,3 +65,29 @@ def test_the_evaluation_row_counts_interventions_by_cause_and_word(result):
     row = aggregate([result, {**result, 'interventions_log': []}])
     assert sum(row['interventions_by_cause'].values()) == result['interventions']
     assert sum(row['interventions_by_word'].values()) == result['interventions']
+
+
+def test_a_contact_while_standing_at_the_goal_is_no_intervention():
+    """The stop hold at the goal only records; the operator has nothing left to do there (it once counted 10
+    unlogged interventions for a robot resting against a wall at the goal)."""
+    from intentionnet_bridge.sim.spot_sim import SpotSim, StepInfo
+
+    config = load_imitation_config(None)
+    config['sim'] = {'image_width': 16, 'image_height': 16}
+    config['routes']['eval'] = {'min_length_m': 20.0, 'max_length_m': 40.0, 'min_turns': 1}
+    step = SpotSim.step
+
+    def touching_once_stopped(sim, linear: float, angular: float, lateral: float = 0.0) -> StepInfo:
+        """The expert (no noise) commands exactly zero only at the goal: report a contact there."""
+        info = step(sim, linear, angular, lateral)
+        return StepInfo(info.time, True, 'wall', info.layer, info.pose) if (linear, angular) == (0.0, 0.0) else info
+
+    patch = pytest.MonkeyPatch()
+    patch.setattr(SpotSim, 'step', touching_once_stopped)
+    try:
+        result = run_job(Job(index=0, source=parse_world_spec('corridors:1@3')[0], route_kind='eval', seed=2,
+                             config=config, driver='expert', dart_scale=0.0))
+    finally:
+        patch.undo()
+    assert result['reached_goal'] and result['collisions'] > 0
+    assert result['interventions'] == len(result['interventions_log']) == 0 and result['success']

@@ -212,8 +212,9 @@ class Episode:
             info = self.sim.step(*executed)
             log.collisions += int(info.collision)
             strayed = self.world.walkways is not None and _off_route_m(info.pose, expert) > s.off_path_m
-            reset_pose = monitor.update(info.time, info.pose, info.collision or strayed)
-            if reset_pose is not None and not at_goal:
+            # At the goal the stop hold only records: nothing is left for an operator to do, so nothing counts.
+            reset_pose = None if at_goal else monitor.update(info.time, info.pose, info.collision or strayed)
+            if reset_pose is not None:
                 log.events.append(self._event(info, word, executed, expert, strayed))
                 # Back onto the route just ahead of the progress made (the monitor's global nearest point
                 # could jump to a later stretch that passes close by, skipping part of the route).

@@ -24,18 +24,24 @@ class StraightAhead:
         return 0.8, 0.0
 
 
-def straight_ahead_on(world_spec: str) -> dict:
-    """One short route of the world driven by StraightAhead."""
+def short_route_on(world_spec: str, driver: str, patches: tuple[tuple[object, str, object], ...]) -> dict:
+    """One short route of the world (small images, no DART noise), with (target, name, value) patched meanwhile."""
     config = load_imitation_config(None)
     config['sim'] = {'image_width': 16, 'image_height': 16}
     config['routes']['eval'] = {'min_length_m': 20.0, 'max_length_m': 40.0, 'min_turns': 1}
     patch = pytest.MonkeyPatch()
-    patch.setattr(runner, '_policy', lambda job: StraightAhead())
+    for target, name, value in patches:
+        patch.setattr(target, name, value)
     try:
         return run_job(Job(index=0, source=parse_world_spec(world_spec)[0], route_kind='eval', seed=2,
-                           config=config, driver='policy', dart_scale=0.0))
+                           config=config, driver=driver, dart_scale=0.0))
     finally:
         patch.undo()
+
+
+def straight_ahead_on(world_spec: str) -> dict:
+    """One short route of the world driven by StraightAhead."""
+    return short_route_on(world_spec, 'policy', ((runner, '_policy', lambda job: StraightAhead()),))
 
 
 @pytest.fixture(scope='module')
@@ -72,9 +78,6 @@ def test_a_contact_while_standing_at_the_goal_is_no_intervention():
     unlogged interventions for a robot resting against a wall at the goal)."""
     from intentionnet_bridge.sim.spot_sim import SpotSim, StepInfo
 
-    config = load_imitation_config(None)
-    config['sim'] = {'image_width': 16, 'image_height': 16}
-    config['routes']['eval'] = {'min_length_m': 20.0, 'max_length_m': 40.0, 'min_turns': 1}
     step = SpotSim.step
 
     def touching_once_stopped(sim, linear: float, angular: float, lateral: float = 0.0) -> StepInfo:
@@ -82,12 +85,6 @@ def test_a_contact_while_standing_at_the_goal_is_no_intervention():
         info = step(sim, linear, angular, lateral)
         return StepInfo(info.time, True, 'wall', info.layer, info.pose) if (linear, angular) == (0.0, 0.0) else info
 
-    patch = pytest.MonkeyPatch()
-    patch.setattr(SpotSim, 'step', touching_once_stopped)
-    try:
-        result = run_job(Job(index=0, source=parse_world_spec('corridors:1@3')[0], route_kind='eval', seed=2,
-                             config=config, driver='expert', dart_scale=0.0))
-    finally:
-        patch.undo()
+    result = short_route_on('corridors:1@3', 'expert', ((SpotSim, 'step', touching_once_stopped),))
     assert result['reached_goal'] and result['collisions'] > 0
     assert result['interventions'] == len(result['interventions_log']) == 0 and result['success']

@@ -71,10 +71,15 @@ def add_train_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--max-minutes', type=float, default=None,
                         help='stop (and save) after this many minutes; overrides training.max_minutes')
     parser.add_argument('--resume', action='store_true', help='continue RUN/last.pt')
+    parser.add_argument('--init-from', metavar='CKPT', default=None,
+                        help='fine-tune: a new run from this checkpoint\'s weights and network (a released '
+                             'model such as models/decision_sim.pt); --config gives only the training settings')
     parser.add_argument('--lr', type=float, default=None,
-                        help='with --resume: go on at this learning rate instead of the saved schedule\'s')
+                        help='with --resume or --init-from: train at this learning rate instead of the '
+                             'saved schedule\'s or the config\'s')
     parser.add_argument('--dropout', type=float, default=None,
-                        help='with --resume: go on at this dropout rate instead of the saved model\'s')
+                        help='with --resume or --init-from: train at this dropout rate instead of the '
+                             'checkpoint\'s')
     parser.add_argument('--json', action='store_true', help='print the run summary as JSON (no progress bar)')
 
 
@@ -103,7 +108,7 @@ def run_train(args: argparse.Namespace) -> int:
     try:
         summary = train(args.config, args.data, args.out, epochs=args.epochs, max_minutes=args.max_minutes,
                         resume=args.resume, progress=not args.json, learning_rate=args.lr,
-                        dropout=args.dropout)
+                        dropout=args.dropout, init_from=args.init_from)
     except (CheckpointError, ConfigError, DatasetError, OSError) as exc:
         return _fail(exc)
     if int(os.environ.get('RANK', '0')) != 0:
@@ -124,7 +129,7 @@ def _torchrun(args: argparse.Namespace, nproc: int) -> int:
                '-m', 'intentionnet_controller.training', '--config', args.config, '--data', args.data,
                '--out', args.out]
     for flag, value in (('--epochs', args.epochs), ('--max-minutes', args.max_minutes), ('--lr', args.lr),
-                        ('--dropout', args.dropout)):
+                        ('--dropout', args.dropout), ('--init-from', args.init_from)):
         if value is not None:
             command += [flag, str(value)]
     command += ['--resume'] * args.resume + ['--json'] * args.json

@@ -17,11 +17,12 @@ from typing import Any
 import numpy as np
 import torch
 import torch.nn.functional as F  # noqa: N812 - the usual name
+from intentionnet_common.files import file_sha256
 from torch import Tensor, nn
 
 from .augment import balanced_selection, colour_jitter, mirror, mirror_table, window_classes
 from .checkpoint import CheckpointError, checkpoint_dict, read_checkpoint, save_checkpoint
-from .config import ConfigError, learning_rate, load_config
+from .config import ConfigError, learning_rate, load_config, model_config_only
 from .dataset import Dataset, DatasetError, open_dataset
 from .models import build_model
 
@@ -145,6 +146,7 @@ class Trainer:
         self.train_segments, self.val_segments = split_segments(dataset, self.train_cfg['val_fraction'],
                                                                 self.train_cfg['seed'])
         self.epoch, self.global_step, self.best_val = 0, 0, math.inf
+        self.initialised_from: dict[str, str] | None = None
         self.writer = None
 
     def _check_dataset(self) -> None:
@@ -325,28 +327,45 @@ class Trainer:
             optimizer=self.optimizer.state_dict(), scheduler=self.scheduler.state_dict(),
             dataset={'root': str(self.dataset.root), 'frame_stride': manifest['frame_stride'],
                      'frame_period_s': manifest['summary']['frame_period_s'],
-                     'image_size': manifest['image_size']})
+                     'image_size': manifest['image_size']},
+            **({'initialised_from': self.initialised_from} if self.initialised_from else {}))
 
     def resume_from(self, path: Path, learning_rate: float | None = None) -> None:
         """Continue a run from its last checkpoint (weights, optimiser, schedule, counters), optionally at a new
         learning rate (later milestones still scale it)."""
         payload = read_checkpoint(path)
         if 'optimizer' not in payload:
-            raise CheckpointError(f'{path}: has no optimiser state, cannot resume from it')
-        try:
-            self.model.load_state_dict(payload['state_dict'])
-        except RuntimeError as exc:
-            raise CheckpointError(f'{path}: weights do not fit this run\'s model: {exc}') from exc
+            raise CheckpointError(f'{path}: has no optimiser state, cannot resume from it '
+                                  '(a released checkpoint: start a new run from its weights with --init-from)')
+        self._load_weights(path, payload)
         self.optimizer.load_state_dict(payload['optimizer'])
         self.scheduler.load_state_dict(payload['scheduler'])
         if learning_rate is not None:
-            for group in self.optimizer.param_groups:
-                group['lr'] = learning_rate
-            self.scheduler._last_lr = [learning_rate] * len(self.optimizer.param_groups)
+            self._set_learning_rate(learning_rate)
         self.epoch, self.global_step = int(payload['epoch']), int(payload['global_step'])
         # A validation loss measured on another dataset (a DAgger round's new aggregate) is no bar to beat.
         same_data = payload.get('dataset', {}).get('root') == str(self.dataset.root)
         self.best_val = float(payload['best_val_loss']) if same_data else math.inf
+
+    def start_from_weights(self, path: Path, payload: dict[str, Any], learning_rate: float | None = None) -> None:
+        """Fine-tune: another run's weights, this run's fresh optimiser, schedule and counters."""
+        self._load_weights(path, payload)
+        if learning_rate is not None:
+            self._set_learning_rate(learning_rate)
+        self.initialised_from = {'path': str(path), 'sha256': file_sha256(path)}
+
+    def _load_weights(self, path: Path, payload: dict[str, Any]) -> None:
+        """The checkpoint's weights into this run's model (CheckpointError naming the file when they do not fit)."""
+        try:
+            self.model.load_state_dict(payload['state_dict'])
+        except RuntimeError as exc:
+            raise CheckpointError(f'{path}: weights do not fit this run\'s model: {exc}') from exc
+
+    def _set_learning_rate(self, rate: float) -> None:
+        """Train at this rate from now on (later milestones still scale it)."""
+        for group in self.optimizer.param_groups:
+            group['lr'] = rate
+        self.scheduler._last_lr = [rate] * len(self.optimizer.param_groups)
 
 
 def _distributed() -> Distributed:
@@ -363,16 +382,21 @@ def _distributed() -> Distributed:
 def train(config: str | Path | dict[str, Any] | None, data_dir: str | Path, out_dir: str | Path,
           epochs: int | None = None, max_minutes: float | None = None, resume: bool = False,
           progress: bool = True, device: str | None = None, learning_rate: float | None = None,
-          dropout: float | None = None) -> dict[str, Any]:
+          dropout: float | None = None, init_from: str | Path | None = None) -> dict[str, Any]:
     """Train a controller from a config (file or dict) on a dataset folder into out_dir.
 
     Writes out_dir/{last.pt, best.pt, config.json, summary.json, tensorboard/}; `epochs` and
     `max_minutes` override the config (for short CPU runs); `resume` continues out_dir/last.pt, at
     `learning_rate` when given (a continuation round that should move the weights less) and at
     `dropout` when given (the weights fit any rate; the small DECISION fits its data better without).
+    `init_from` starts a new run from another checkpoint's weights and model (a released one has no
+    optimiser to resume): the config gives the training settings, `learning_rate` and `dropout` may override.
     Returns the summary (epochs done, best validation loss, frames/s, checkpoint paths)."""
     out_dir = Path(out_dir)
     last = out_dir / 'last.pt'
+    if resume and init_from is not None:
+        raise ConfigError(f'--init-from {init_from} starts a new run from its weights, --resume continues '
+                          f'{last}: give one of them')
     if resume:
         if not last.is_file():
             raise CheckpointError(f'{last}: nothing to resume (no last checkpoint in {out_dir})')
@@ -380,15 +404,19 @@ def train(config: str | Path | dict[str, Any] | None, data_dir: str | Path, out_
         config = {'model': stored['model_config'], 'training': stored['training_config']}
     elif last.exists():
         raise ConfigError(f'{out_dir}: already holds a run (last.pt); use --resume or another --out')
-    if learning_rate is not None and not (resume and learning_rate > 0):
-        raise ConfigError(f'learning rate {learning_rate}: only a positive rate for a resumed run (--resume); '
-                          'a new run takes training.base_lr from its config')
-    if dropout is not None:
-        if not (resume and 0.0 <= dropout < 1.0):
-            raise ConfigError(f'dropout {dropout}: only a rate in [0, 1) for a resumed run (--resume); '
-                              'a new run takes model.dropout from its config')
-        config['model']['dropout'] = dropout
+    continuing = resume or init_from is not None
+    if learning_rate is not None and not (continuing and learning_rate > 0):
+        raise ConfigError(f'learning rate {learning_rate}: only a positive rate for a run that goes on from '
+                          'earlier weights (--resume or --init-from); a new run takes training.base_lr from its config')
+    if dropout is not None and not (continuing and 0.0 <= dropout < 1.0):
+        raise ConfigError(f'dropout {dropout}: only a rate in [0, 1) for a run that goes on from earlier weights '
+                          '(--resume or --init-from); a new run takes model.dropout from its config')
     cfg = load_config(config)
+    source = read_checkpoint(init_from) if init_from is not None else None
+    if source is not None:
+        cfg['model'] = model_config_only(source['model_config'])   # the weights fix the network's shape
+    if dropout is not None:
+        cfg['model']['dropout'] = dropout
     train_cfg = cfg['training']
     if train_cfg['threads']:
         torch.set_num_threads(train_cfg['threads'])
@@ -402,6 +430,8 @@ def train(config: str | Path | dict[str, Any] | None, data_dir: str | Path, out_
     trainer = Trainer(cfg, dataset, out_dir, dist, target, progress)
     if resume:
         trainer.resume_from(last, learning_rate)
+    elif source is not None:
+        trainer.start_from_weights(Path(init_from), source, learning_rate)
     summary = trainer.run(epochs if epochs is not None else train_cfg['epochs'],
                           max_minutes if max_minutes is not None else train_cfg['max_minutes'])
     summary['world_size'] = dist.world

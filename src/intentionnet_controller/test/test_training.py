@@ -13,6 +13,8 @@ import torch
 import yaml
 from conftest import tiny_config
 
+from intentionnet_common.files import file_sha256
+from intentionnet_controller.checkpoint import CheckpointError
 from intentionnet_controller.config import ConfigError
 from intentionnet_controller.training import train
 
@@ -44,7 +46,7 @@ def test_resume_continues_and_a_used_folder_is_refused(dataset_dir, tmp_path):
 def test_resume_at_a_new_learning_rate(dataset_dir, tmp_path):
     run = tmp_path / 'run'
     train(tiny_config(), dataset_dir, run, epochs=1, progress=False)
-    with pytest.raises(ConfigError, match='resumed run'):
+    with pytest.raises(ConfigError, match='earlier weights'):
         train(tiny_config(), dataset_dir, tmp_path / 'new', epochs=1, progress=False, learning_rate=1e-5)
     train(None, dataset_dir, run, epochs=2, resume=True, progress=False, learning_rate=3e-5)
     groups = torch.load(run / 'last.pt', weights_only=True)['optimizer']['param_groups']
@@ -54,13 +56,38 @@ def test_resume_at_a_new_learning_rate(dataset_dir, tmp_path):
 def test_resume_at_a_new_dropout_rate(dataset_dir, tmp_path):
     run = tmp_path / 'run'
     train(tiny_config(), dataset_dir, run, epochs=1, progress=False)
-    with pytest.raises(ConfigError, match='resumed run'):
+    with pytest.raises(ConfigError, match='earlier weights'):
         train(tiny_config(), dataset_dir, tmp_path / 'new', epochs=1, progress=False, dropout=0.0)
     with pytest.raises(ConfigError, match=r'dropout 1\.0'):
         train(None, dataset_dir, run, epochs=2, resume=True, progress=False, dropout=1.0)
     train(None, dataset_dir, run, epochs=2, resume=True, progress=False, dropout=0.0)
     assert torch.load(run / 'last.pt', weights_only=True)['model_config']['dropout'] == 0.0
     assert json.loads((run / 'config.json').read_text())['model']['dropout'] == 0.0
+
+
+def test_fine_tune_a_released_checkpoint_from_its_weights(dataset_dir, tmp_path):
+    first = tmp_path / 'first'
+    train(tiny_config(), dataset_dir, first, epochs=1, progress=False)
+    released = tmp_path / 'released.pt'
+    payload = torch.load(first / 'last.pt', weights_only=True)
+    torch.save({k: v for k, v in payload.items() if k not in ('optimizer', 'scheduler')}, released)
+    shutil.copyfile(released, (tmp_path / 'stripped').mkdir() or tmp_path / 'stripped' / 'last.pt')
+    with pytest.raises(CheckpointError, match='--init-from'):
+        train(None, dataset_dir, tmp_path / 'stripped', epochs=2, resume=True, progress=False)
+    with pytest.raises(ConfigError, match='give one of them'):
+        train(None, dataset_dir, first, epochs=2, resume=True, progress=False, init_from=released)
+    other_widths = tiny_config()
+    other_widths['model']['block_widths'] = [6, 6, 6]   # ignored: the released weights fix the network
+    tuned = tmp_path / 'tuned'
+    train(other_widths, dataset_dir, tuned, max_minutes=1e-4, progress=False, init_from=released,
+          learning_rate=3e-5, dropout=0.0)
+    start = torch.load(tuned / 'last.pt', weights_only=True)
+    assert start['initialised_from'] == {'path': str(released), 'sha256': file_sha256(released)}
+    assert start['model_config'] == {**payload['model_config'], 'dropout': 0.0} and start['epoch'] == 0
+    # one Adam step at 3e-5 happened before the time limit: far closer than any fresh initialisation
+    assert all(torch.allclose(start['state_dict'][k].float(), v.float(), atol=1e-3)
+               for k, v in payload['state_dict'].items())
+    assert all(group['lr'] == pytest.approx(3e-5) for group in start['optimizer']['param_groups'])
 
 
 def test_resume_on_another_dataset_keeps_its_own_best(dataset_dir, tmp_path):

@@ -17,8 +17,9 @@ from typing import Any
 import numpy as np
 import torch
 import torch.nn.functional as F  # noqa: N812 - the usual name
-from intentionnet_common.files import file_sha256
 from torch import Tensor, nn
+
+from intentionnet_common.files import file_sha256
 
 from .augment import balanced_selection, colour_jitter, mirror, mirror_table, window_classes
 from .checkpoint import CheckpointError, checkpoint_dict, read_checkpoint, save_checkpoint

@@ -160,8 +160,11 @@ def test_the_classical_baselines_drive_the_same_evaluation_routes(config):
     from intentionnet_eval.imitation.evaluate_command import evaluate
 
     baselines = Path(__file__).resolve().parents[3] / 'config' / 'baselines.yaml'
+    finished = []   # the controllers each progress report holds, as --out's .partial.json gets them
     report = evaluate({'expert': None, 'pid': ('pid', str(baselines))}, parse_world_spec('corridors:1@11'), 1,
-                      config[1], seed=5, workers=1, localisation='odometry', progress=False)
+                      config[1], seed=5, workers=1, localisation='odometry', progress=False,
+                      on_controller=lambda so_far: finished.append(list(so_far['controllers'])))
+    assert finished == [['expert'], ['expert', 'pid']]
     expert, pid = (report['episodes'][name][0] for name in ('expert', 'pid'))
     assert expert['route_length_m'] == pid['route_length_m']   # the same route
     assert pid['driver'] == 'baseline' and pid['reached_goal'], pid

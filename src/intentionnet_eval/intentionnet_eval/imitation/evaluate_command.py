@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import sys
 from collections import Counter
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -73,27 +74,31 @@ def run(args) -> int:
     if not controllers:
         print('evaluate-policy: nothing to evaluate (give --checkpoint or drop --no-expert)', file=sys.stderr)
         return 2
+    partial = args.out.with_suffix('.partial.json') if args.out else None
     try:
         report = evaluate(controllers, sources, args.episodes_per_world or settings['episodes_per_world'], config,
                           settings['seed'] if args.seed is None else args.seed,
                           args.workers or config['generate']['workers'],
-                          args.localisation or settings['localisation'], progress=not args.no_progress)
+                          args.localisation or settings['localisation'], progress=not args.no_progress,
+                          on_controller=(lambda so_far: write_json(partial, so_far)) if partial else None)
     except EpisodeError as exc:   # a table missing a route would look better or worse than it is
         print(f'evaluate-policy: {exc}', file=sys.stderr)
         return 1
     if args.out:
         write_json(args.out, report)
         plot_report(report, args.out.with_suffix('.png'))
+        partial.unlink(missing_ok=True)
     print(json.dumps(report['controllers'], indent=2) if args.json else table(report))
     return 0
 
 
 def evaluate(controllers: dict[str, str | tuple[str, str] | None], sources, episodes_per_world: int,
              config: dict[str, Any], seed: int, workers: int, localisation: str,
-             progress: bool = True) -> dict[str, Any]:
+             progress: bool = True, on_controller: Callable[[dict[str, Any]], None] | None = None) -> dict[str, Any]:
     """Run every controller on the same routes (route i of world w is drawn from (seed, index)).
 
-    A controller is None (the expert), a checkpoint path, or (method, baselines YAML) for a classical baseline."""
+    A controller is None (the expert), a checkpoint path, or (method, baselines YAML) for a classical baseline.
+    `on_controller` gets the report so far after each one: an hour of driving is not lost to a stop."""
     from intentionnet_eval.imitation.runner import Job, run_jobs
 
     report: dict[str, Any] = {'localisation': localisation, 'seed': seed, 'episodes_per_world': episodes_per_world,
@@ -108,6 +113,8 @@ def evaluate(controllers: dict[str, str | tuple[str, str] | None], sources, epis
         results = sorted(run_jobs(jobs, workers, f'evaluate {name}', progress), key=lambda r: r['index'])
         report['controllers'][name] = aggregate(results)
         report['episodes'][name] = results
+        if on_controller is not None:
+            on_controller(report)
     report['comparisons'] = compare_checkpoints(report, [n for n, c in controllers.items() if isinstance(c, str)])
     return report
 

@@ -11,7 +11,7 @@ from rosbags.typesys import Stores, get_typestore
 class RawBagWriter:
     """Adds a connection per topic on first use and writes serialized messages as they come."""
 
-    def __init__(self, path: Path):
+    def __init__(self, path: Path, custom_data: dict[str, str] | None = None):
         path = Path(path)
         if path.exists():
             raise FileExistsError(f'{path}: a bag already exists there; choose a new output folder')
@@ -19,6 +19,8 @@ class RawBagWriter:
         self.typestore = get_typestore(Stores.ROS2_JAZZY)
         self.writer = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
         self.writer.open()
+        for key, value in (custom_data or {}).items():   # metadata.yaml custom_data: how the bag was made
+            self.writer.set_custom_data(key, value)
         self.connections: dict[str, object] = {}
         self.counts: dict[str, int] = {}
 

@@ -25,6 +25,10 @@ EXPECTED_TYPES = {
 }
 
 
+# metadata.yaml custom_data key of the DLM rule (planner settings, JSON) a bag's intentions were issued under
+INTENTION_RULE_KEY = 'intentionnet.intention_rule'
+
+
 class BagError(ValueError):
     """A bag cannot be used; the message names the bag and, where known, the topic."""
 
@@ -49,6 +53,7 @@ class BagIndex:
     broken_after: list[int]            # frame i ends a run: the next frame is not contiguous with it
     counts: dict[str, int] = field(default_factory=dict)
     duration_s: float = 0.0
+    intention_rule: dict[str, Any] | None = None   # None: the recording does not say (a plain teleoperation bag)
 
 
 def _normalise_topic(name: str) -> str:
@@ -135,8 +140,28 @@ def index_bag(path: str | Path, dataset_config: dict[str, Any]) -> BagIndex:
         duration = (reader.end_time - reader.start_time) / 1e9 if reader.message_count else 0.0
     if not times['center']:
         raise BagError(f'{path}: topic "{topics["center"]}" has no messages')
-    return _synchronise(path, {k: np.asarray(v, dtype=np.int64) for k, v in times.items()},
-                        np.asarray(commands, dtype=np.float64).reshape(-1, 2), intentions, dataset_config, duration)
+    index = _synchronise(path, {k: np.asarray(v, dtype=np.int64) for k, v in times.items()},
+                         np.asarray(commands, dtype=np.float64).reshape(-1, 2), intentions, dataset_config, duration)
+    index.intention_rule = recorded_intention_rule(path)
+    return index
+
+
+def recorded_intention_rule(path: Path) -> dict[str, Any] | None:
+    """The DLM rule in a bag folder's metadata.yaml custom_data, if it records one."""
+    import json
+
+    import yaml
+
+    metadata = path / 'metadata.yaml'
+    if not metadata.is_file():
+        return None
+    try:
+        info = yaml.safe_load(metadata.read_text())['rosbag2_bagfile_information']
+        text = (info.get('custom_data') or {}).get(INTENTION_RULE_KEY)
+        return None if text is None else dict(json.loads(text))
+    except (yaml.YAMLError, KeyError, TypeError, ValueError) as exc:
+        raise BagError(f'{metadata}: custom_data "{INTENTION_RULE_KEY}" is not a JSON mapping '
+                       f'({type(exc).__name__}: {exc})') from exc
 
 
 def _nearest(times: np.ndarray, targets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -36,6 +36,7 @@ def build_dataset(bags: list[str | Path], out_dir: str | Path, config: str | Pat
     if out_dir.exists() and not force:
         raise DatasetError(f'{out_dir}: already exists (use --force to replace it)')
     indexed = [(index_bag(bag, cfg), bag) for bag in bags]  # fail on any bad bag before writing anything
+    rule = common_intention_rule(indexed)
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f'.{out_dir.name}.tmp-', dir=out_dir.parent))
     tmp.chmod(0o755)
@@ -49,13 +50,31 @@ def build_dataset(bags: list[str | Path], out_dir: str | Path, config: str | Pat
                 kept.update(frame.intention for frame in run)
                 sequences.append({'name': name, 'bag': str(bag), 'frames': len(run),
                                   'start_ns': run[0].time_ns, 'duration_s': (run[-1].time_ns - run[0].time_ns) / 1e9})
-        manifest = _manifest(cfg, sequences, indexed, kept)
+        manifest = {**_manifest(cfg, sequences, indexed, kept), 'intention_rule': rule}
         (tmp / 'dataset.json').write_text(json.dumps(manifest, indent=2))
         _replace(tmp, out_dir)
     finally:
         if tmp.exists():
             shutil.rmtree(tmp)
     return manifest['summary']
+
+
+def common_intention_rule(indexed: list) -> dict[str, Any] | None:
+    """The DLM rule every bag was recorded under, None when some bag does not say; bags under two rules are
+    refused (a controller would learn two timings of the same word)."""
+    first: dict[str, tuple[dict[str, Any], Any]] = {}
+    for index, bag in indexed:
+        if index.intention_rule is not None:
+            first.setdefault(json.dumps(index.intention_rule, sort_keys=True), (index.intention_rule, bag))
+    if len(first) > 1:
+        (rule_a, bag_a), (rule_b, bag_b) = list(first.values())[:2]
+        keys = sorted(k for k in rule_a.keys() | rule_b.keys() if rule_a.get(k) != rule_b.get(k))
+        raise DatasetError(f'{bag_a} and {bag_b} were recorded under different intention rules '
+                           f'({", ".join(f"{k}: {rule_a.get(k)!r} vs {rule_b.get(k)!r}" for k in keys)}); '
+                           'build one dataset per rule')
+    if not first or any(index.intention_rule is None for index, _bag in indexed):
+        return None
+    return next(iter(first.values()))[0]
 
 
 def _write_bag_sequences(root: Path, bag: str | Path, runs: list[list], names: list[str], cfg: dict[str, Any],

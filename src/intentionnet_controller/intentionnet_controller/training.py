@@ -328,7 +328,7 @@ class Trainer:
             optimizer=self.optimizer.state_dict(), scheduler=self.scheduler.state_dict(),
             dataset={'root': str(self.dataset.root), 'frame_stride': manifest['frame_stride'],
                      'frame_period_s': manifest['summary']['frame_period_s'],
-                     'image_size': manifest['image_size']},
+                     'image_size': manifest['image_size'], 'intention_rule': manifest.get('intention_rule')},
             **({'initialised_from': self.initialised_from} if self.initialised_from else {}))
 
     def resume_from(self, path: Path, learning_rate: float | None = None) -> None:

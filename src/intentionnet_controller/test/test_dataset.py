@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import json
+import shutil
 
 import numpy as np
 import pytest
+import yaml
 from conftest import tiny_config
 
-from intentionnet_controller.bags import BagError
+from intentionnet_controller.bags import INTENTION_RULE_KEY, BagError
 from intentionnet_controller.dataset import DatasetError, build_dataset, open_dataset
 from intentionnet_controller.synthetic import command_at, write_bag
 
@@ -65,3 +67,28 @@ def test_existing_output_needs_force(tmp_path, bag):
 def test_open_dataset_names_the_missing_manifest(tmp_path):
     with pytest.raises(DatasetError, match=r'dataset\.json'):
         open_dataset(tmp_path)
+
+
+def recorded_under(bag, target, rule):
+    """A copy of the bag whose metadata.yaml names the DLM rule, as `generate` records it."""
+    copy = shutil.copytree(bag, target)
+    info = yaml.safe_load((copy / 'metadata.yaml').read_text())
+    info['rosbag2_bagfile_information']['custom_data'] = {INTENTION_RULE_KEY: json.dumps(rule)}
+    (copy / 'metadata.yaml').write_text(yaml.safe_dump(info))
+    return copy
+
+
+def test_the_bags_intention_rule_is_kept_and_two_rules_are_refused(bag, tmp_path):
+    five, seventeen = {'max_influence_radius_m': 5.0}, {'max_influence_radius_m': 17.0}
+    first, second = recorded_under(bag, tmp_path / 'a', five), recorded_under(bag, tmp_path / 'b', five)
+    build_dataset([first, second], tmp_path / 'same', tiny_config(), progress=False)
+    assert open_dataset(tmp_path / 'same').manifest['intention_rule'] == five
+    build_dataset([first, bag], tmp_path / 'unsaid', tiny_config(), progress=False)   # a plain bag does not say
+    assert open_dataset(tmp_path / 'unsaid').manifest['intention_rule'] is None
+    other = recorded_under(bag, tmp_path / 'c', seventeen)
+    with pytest.raises(DatasetError, match=r'different intention rules \(max_influence_radius_m: 5.0 vs 17.0\)'):
+        build_dataset([first, other], tmp_path / 'mixed', tiny_config(), progress=False)
+    assert not (tmp_path / 'mixed').exists()
+    (other / 'metadata.yaml').write_text((other / 'metadata.yaml').read_text().replace('17.0', '17.0 ]'))
+    with pytest.raises(BagError, match='is not a JSON mapping'):
+        build_dataset([other], tmp_path / 'broken', tiny_config(), progress=False)

@@ -13,11 +13,13 @@ import yaml
 from rosbags.highlevel import AnyReader
 
 from intentionnet_controller.dataset import build_dataset
-from intentionnet_eval.imitation.config import load_imitation_config
+from intentionnet_eval.imitation.config import check_intention_rule, load_imitation_config
 from intentionnet_eval.imitation.dagger_command import evaluation_key, round_worlds, run_dagger
 from intentionnet_eval.imitation.generate_command import generate
 from intentionnet_eval.imitation.worlds import WorldError, parse_world_spec
+from intentionnet_planner.search.config import PlannerConfig
 
+MODELS = Path(__file__).resolve().parents[3] / 'models'
 SHORT_ROUTES = {'train': {'min_length_m': 12.0, 'max_length_m': 25.0, 'min_turns': 1},
                 'eval': {'min_length_m': 12.0, 'max_length_m': 25.0, 'min_turns': 1}}
 TINY_CONTROLLER = {
@@ -80,6 +82,24 @@ def test_dataset_build_reads_generated_bags(demonstrations, config, tmp_path):
     built = build_dataset(bags, tmp_path / 'data', config[1]['controller'], progress=False)
     assert built['frames'] == summary['frames']
     assert set(built['intentions']) >= {'forward', 'stop'}
+    rule = PlannerConfig.from_mapping(config[1]['planner'], 'planner').intention_rule()
+    assert json.loads((tmp_path / 'data' / 'dataset.json').read_text())['intention_rule'] == rule
+
+
+def test_a_checkpoint_trained_under_another_intention_rule_is_not_driven(config, tmp_path):
+    payload = torch.load(MODELS / 'decision_sim.pt', weights_only=True)
+    rule = PlannerConfig.from_mapping(config[1]['planner'], 'planner').intention_rule()
+    payload['dataset']['intention_rule'] = rule
+    torch.save(payload, tmp_path / 'same.pt')
+    check_intention_rule(tmp_path / 'same.pt', config[1])
+    payload['dataset']['intention_rule'] = {**rule, 'max_influence_radius_m': 17.0}
+    torch.save(payload, tmp_path / 'early.pt')
+    result = subprocess.run([sys.executable, '-m', 'intentionnet_bringup.cli', 'evaluate-policy', '--checkpoint',
+                             str(tmp_path / 'early.pt'), '--no-expert', '--config', str(config[0])],
+                            capture_output=True, text=True)
+    assert result.returncode == 2
+    assert 'early.pt: trained on intentions issued under another rule' in result.stderr
+    assert 'max_influence_radius_m: 17.0 -> 5.0' in result.stderr
 
 
 def test_generate_command_line_rejects_a_bad_world_spec(tmp_path):

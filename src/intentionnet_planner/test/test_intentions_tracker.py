@@ -90,3 +90,11 @@ def test_a_localiser_that_switches_layer_first_moves_the_tracker_on():
     tracker.update('f1', 5.0, 0.0)
     state = tracker.update('f2', 50.0, 51.0)
     assert state.layer == 'f2' and state.crossed_exit == 'f2_stairs' and state.progress_m == pytest.approx(11.0)
+
+
+def test_the_intention_rule_holds_the_settings_that_time_the_words():
+    rule = PlannerConfig().intention_rule()
+    assert rule['max_influence_radius_m'] == 5.0 and rule['turn_lookahead_m'] == 2.0
+    assert 'off_route_updates' not in rule and 'snap_distance_m' not in rule   # they do not change the words
+    assert PlannerConfig().intention_rule_differences(rule) == []
+    assert PlannerConfig(turn_lookahead_m=3.0).intention_rule_differences(rule) == ['turn_lookahead_m: 2.0 -> 3.0']

@@ -67,6 +67,8 @@ def register(subparsers) -> None:
 def run(args) -> int:
     """Run the rounds and print the per-round closed-loop log."""
     from intentionnet_common.config import ConfigError
+    from intentionnet_controller.checkpoint import CheckpointError
+    from intentionnet_eval.imitation.config import check_intention_rule
     from intentionnet_eval.imitation.runner import EpisodeError
     from intentionnet_eval.imitation.worlds import WorldError, parse_world_spec
 
@@ -91,10 +93,12 @@ def run(args) -> int:
         if args.first_round < 0 or (args.first_round and args.checkpoint is None):
             raise DaggerError('--first-round K needs K >= 0, and K > 0 needs the --checkpoint of round K')
         plan['first_round'] = args.first_round
+        if args.checkpoint is not None:
+            check_intention_rule(args.checkpoint, config)
         if any(source.evaluation_only for source in plan['worlds']):
             raise WorldError('DAgger may not drive held-out or validation worlds (they stay unseen for evaluation)')
         log = run_dagger(config, plan, bags, args.out, args.checkpoint, progress=not args.no_progress)
-    except (ConfigError, WorldError, DaggerError) as exc:
+    except (ConfigError, CheckpointError, WorldError, DaggerError) as exc:
         print(f'dagger: {exc}', file=sys.stderr)
         return 2
     except EpisodeError as exc:   # an evaluation episode: the round's table would be missing a route

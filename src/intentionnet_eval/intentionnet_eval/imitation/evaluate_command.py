@@ -9,7 +9,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from intentionnet_eval.imitation.config import default_config_path
+from intentionnet_eval.imitation.config import check_intention_rule, default_config_path
 from intentionnet_eval.imitation.generate_command import add_common_arguments, load_config, write_json
 from intentionnet_eval.statistics import paired_difference, rate_interval, success_interval
 
@@ -48,6 +48,7 @@ def register(subparsers) -> None:
 def run(args) -> int:
     """Evaluate, print the table (or JSON), write the report."""
     from intentionnet_common.config import ConfigError
+    from intentionnet_controller.checkpoint import CheckpointError
     from intentionnet_eval.imitation.runner import EpisodeError
     from intentionnet_eval.imitation.worlds import WorldError, parse_world_spec
 
@@ -61,6 +62,12 @@ def run(args) -> int:
     missing = [str(p) for p in args.checkpoint if not p.is_file()]
     if missing:
         print(f'evaluate-policy: checkpoint not found: {", ".join(missing)}', file=sys.stderr)
+        return 2
+    try:
+        for path in args.checkpoint:
+            check_intention_rule(path, config)
+    except (ConfigError, CheckpointError) as exc:
+        print(f'evaluate-policy: {exc}', file=sys.stderr)
         return 2
     controllers: dict[str, str | tuple[str, str] | None] = {} if args.no_expert else {EXPERT: None}
     controllers.update({path.stem if path.stem not in controllers else str(path): str(path)

@@ -27,7 +27,8 @@ EPOCH_NS = 1_700_000_000 * 10**9    # recordings start at a plausible wall-clock
 class EpisodeRecorder:
     """Writes one episode's frames, intentions, labels and odometry into an MCAP bag."""
 
-    def __init__(self, path: Path, record_lpe: bool = False, start_ns: int = EPOCH_NS):
+    def __init__(self, path: Path, record_lpe: bool = False, start_ns: int = EPOCH_NS,
+                 custom_data: dict[str, str] | None = None):
         from intentionnet_bringup.bag_writer import RawBagWriter
 
         self.path = Path(path)
@@ -37,7 +38,7 @@ class EpisodeRecorder:
         if self._partial.exists():
             shutil.rmtree(self._partial)
         self._partial.parent.mkdir(parents=True, exist_ok=True)
-        self._writer = RawBagWriter(self._partial)
+        self._writer = RawBagWriter(self._partial, custom_data)
         self._types = self._writer.typestore.types
         self._serialize = self._writer.typestore.serialize_cdr
         self.record_lpe = record_lpe

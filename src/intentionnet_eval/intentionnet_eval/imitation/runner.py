@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import multiprocessing
 import os
 import traceback
@@ -109,6 +110,7 @@ def failure_message(record: dict[str, Any]) -> str:
 
 def _run_episode(job: Job) -> dict[str, Any]:
     """Run one episode; returns its JSON summary (with the bag path when recorded)."""
+    from intentionnet_controller.bags import INTENTION_RULE_KEY
     from intentionnet_eval.imitation.episode import Episode, EpisodeSettings, out_path
     from intentionnet_eval.imitation.recording import EpisodeRecorder
     from intentionnet_planner.intentions.tracker import IntentionTracker  # noqa: F401 - import order of the planner
@@ -122,10 +124,13 @@ def _run_episode(job: Job) -> dict[str, Any]:
     settings = EpisodeSettings.from_config(cfg['episode'], cfg['expert'], cfg['dart'], driver=job.driver,
                                            dart_scale=job.dart_scale, expert_share=job.expert_share,
                                            localisation=job.localisation)
-    episode = Episode(world, sim, sampler, settings, PlannerConfig.from_mapping(cfg['planner'], 'planner'), rng)
+    planner = PlannerConfig.from_mapping(cfg['planner'], 'planner')
+    episode = Episode(world, sim, sampler, settings, planner, rng)
     recorder = None
     if job.out_dir is not None:
-        recorder = EpisodeRecorder(out_path(Path(job.out_dir), job.index, world.name), settings.record_lpe)
+        recorder = EpisodeRecorder(out_path(Path(job.out_dir), job.index, world.name), settings.record_lpe,
+                                   custom_data={INTENTION_RULE_KEY: json.dumps(planner.intention_rule(),
+                                                                               sort_keys=True)})
     try:
         result = episode.run(route, _policy(job), recorder)
     except BaseException:

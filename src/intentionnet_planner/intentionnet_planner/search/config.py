@@ -7,6 +7,10 @@ from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 UTM = 'utm'  # the layer name of the GPS map layer (poses in UTM metres); floor plans use their map id
+# The settings that decide which DLM word is issued where: a controller learns the timing of the rule it was
+# trained under, so it is recorded with the data and checked before a checkpoint is driven.
+INTENTION_RULE_KEYS = ('rdp_tolerance_m', 'turn_threshold_deg', 'min_influence_radius_m', 'max_influence_radius_m',
+                       'turn_merge_m', 'end_trim_m', 'turn_lookahead_m', 'goal_radius_m')
 
 
 @dataclass(frozen=True)
@@ -42,6 +46,16 @@ class PlannerConfig:
     def to_dict(self) -> dict[str, Any]:
         """Plain mapping, for JSON and ROS parameters."""
         return asdict(self)
+
+    def intention_rule(self) -> dict[str, float]:
+        """The DLM settings a recording is made under (INTENTION_RULE_KEYS)."""
+        return {key: getattr(self, key) for key in INTENTION_RULE_KEYS}
+
+    def intention_rule_differences(self, recorded: dict[str, Any]) -> list[str]:
+        """'key: recorded -> this' for each DLM setting another rule (a checkpoint's training data) sets otherwise."""
+        current = self.intention_rule()
+        return [f'{key}: {recorded.get(key)!r} -> {value!r}' for key, value in current.items()
+                if recorded.get(key) != value]
 
     @classmethod
     def from_mapping(cls, values: dict[str, Any], source: str = '<config>') -> PlannerConfig:

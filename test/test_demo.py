@@ -41,3 +41,15 @@ def test_demo_rejects_bad_places_and_a_missing_checkpoint_before_starting_anythi
     assert result.returncode == 1 and '/nonexistent/decision.pt does not exist' in result.stderr
     result = run_cli('demo', '--site', 'maps/demo_campus')
     assert result.returncode == 2 and 'needs --start and --goal' in result.stderr
+
+
+def test_demo_refuses_a_checkpoint_trained_under_another_intention_rule(tmp_path):
+    import torch
+
+    payload = torch.load(ROOT / 'models' / 'decision_sim.pt', weights_only=True)
+    payload['dataset']['intention_rule'] = {'max_influence_radius_m': 17.0}   # the rule of rounds 0-5
+    torch.save(payload, tmp_path / 'early.pt')
+    result = run_cli('demo', '--route', 'short', '--checkpoint', str(tmp_path / 'early.pt'))
+    assert result.returncode == 1, result.stderr[-2000:]
+    assert 'early.pt: trained on intentions issued under another rule' in result.stderr
+    assert 'max_influence_radius_m: 17.0 -> 5.0' in result.stderr

@@ -72,6 +72,11 @@ def read_checkpoint(path: str | Path) -> dict[str, Any]:
     return payload
 
 
+def trained_intention_rule(path: str | Path) -> dict[str, Any] | None:
+    """The DLM rule the checkpoint's training bags were recorded under (None: they did not say)."""
+    return read_checkpoint(path).get('dataset', {}).get('intention_rule')
+
+
 def model_from_checkpoint(path: str | Path) -> tuple[nn.Module, dict[str, Any], dict[str, Any]]:
     """Rebuild the network the checkpoint describes and load its weights (strictly)."""
     payload = read_checkpoint(path)

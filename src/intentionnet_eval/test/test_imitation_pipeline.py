@@ -12,8 +12,9 @@ import torch
 import yaml
 from rosbags.highlevel import AnyReader
 
+from intentionnet_controller.checkpoint import trained_intention_rule
 from intentionnet_controller.dataset import build_dataset
-from intentionnet_eval.imitation.config import check_intention_rule, load_imitation_config
+from intentionnet_eval.imitation.config import load_imitation_config
 from intentionnet_eval.imitation.dagger_command import evaluation_key, round_worlds, run_dagger
 from intentionnet_eval.imitation.generate_command import generate
 from intentionnet_eval.imitation.worlds import WorldError, parse_world_spec
@@ -91,14 +92,14 @@ def test_a_checkpoint_trained_under_another_intention_rule_is_not_driven(config,
     rule = PlannerConfig.from_mapping(config[1]['planner'], 'planner').intention_rule()
     payload['dataset']['intention_rule'] = rule
     torch.save(payload, tmp_path / 'same.pt')
-    check_intention_rule(tmp_path / 'same.pt', config[1])
+    assert trained_intention_rule(tmp_path / 'same.pt') == rule
     payload['dataset']['intention_rule'] = {**rule, 'max_influence_radius_m': 17.0}
     torch.save(payload, tmp_path / 'early.pt')
     result = subprocess.run([sys.executable, '-m', 'intentionnet_bringup.cli', 'evaluate-policy', '--checkpoint',
                              str(tmp_path / 'early.pt'), '--no-expert', '--config', str(config[0])],
                             capture_output=True, text=True)
     assert result.returncode == 2
-    assert 'early.pt: trained on intentions issued under another rule' in result.stderr
+    assert 'early.pt: trained on intentions issued under another rule than these planner settings' in result.stderr
     assert 'max_influence_radius_m: 17.0 -> 5.0' in result.stderr
 
 

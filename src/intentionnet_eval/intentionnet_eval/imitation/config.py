@@ -84,18 +84,3 @@ def default_config_path() -> Path | None:
     path = Path(__file__).resolve().parents[4] / 'config' / 'imitation.yaml'
     return path if path.is_file() else None
 
-
-def check_intention_rule(checkpoint: str | Path, config: dict[str, Any]) -> None:
-    """Refuse to drive a checkpoint whose training bags were recorded under another DLM rule than these planner
-    settings issue: it would turn at the wrong moments (ConfigError names the file and every setting)."""
-    from intentionnet_controller.checkpoint import read_checkpoint
-    from intentionnet_planner.search.config import PlannerConfig
-
-    recorded = read_checkpoint(checkpoint).get('dataset', {}).get('intention_rule')
-    if recorded is None:   # trained before rules were recorded, or on teleoperation bags that do not say
-        return
-    differences = PlannerConfig.from_mapping(config['planner'], 'planner').intention_rule_differences(recorded)
-    if differences:
-        raise ConfigError(f'{checkpoint}: trained on intentions issued under another rule than the planner '
-                          f'settings here ({"; ".join(differences)}, trained -> here); set the planner section '
-                          'to the rule it was trained under')

@@ -67,10 +67,10 @@ def register(subparsers) -> None:
 def run(args) -> int:
     """Run the rounds and print the per-round closed-loop log."""
     from intentionnet_common.config import ConfigError
-    from intentionnet_controller.checkpoint import CheckpointError
-    from intentionnet_eval.imitation.config import check_intention_rule
+    from intentionnet_controller.checkpoint import CheckpointError, trained_intention_rule
     from intentionnet_eval.imitation.runner import EpisodeError
     from intentionnet_eval.imitation.worlds import WorldError, parse_world_spec
+    from intentionnet_planner.search.config import PlannerConfig
 
     try:
         config = load_config(args)
@@ -94,7 +94,8 @@ def run(args) -> int:
             raise DaggerError('--first-round K needs K >= 0, and K > 0 needs the --checkpoint of round K')
         plan['first_round'] = args.first_round
         if args.checkpoint is not None:
-            check_intention_rule(args.checkpoint, config)
+            PlannerConfig.from_mapping(config['planner'], 'planner').check_trained_rule(
+                trained_intention_rule(args.checkpoint), str(args.checkpoint))
         if any(source.evaluation_only for source in plan['worlds']):
             raise WorldError('DAgger may not drive held-out or validation worlds (they stay unseen for evaluation)')
         log = run_dagger(config, plan, bags, args.out, args.checkpoint, progress=not args.no_progress)

@@ -9,7 +9,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from intentionnet_eval.imitation.config import check_intention_rule, default_config_path
+from intentionnet_eval.imitation.config import default_config_path
 from intentionnet_eval.imitation.generate_command import add_common_arguments, load_config, write_json
 from intentionnet_eval.statistics import paired_difference, rate_interval, success_interval
 
@@ -48,9 +48,10 @@ def register(subparsers) -> None:
 def run(args) -> int:
     """Evaluate, print the table (or JSON), write the report."""
     from intentionnet_common.config import ConfigError
-    from intentionnet_controller.checkpoint import CheckpointError
+    from intentionnet_controller.checkpoint import CheckpointError, trained_intention_rule
     from intentionnet_eval.imitation.runner import EpisodeError
     from intentionnet_eval.imitation.worlds import WorldError, parse_world_spec
+    from intentionnet_planner.search.config import PlannerConfig
 
     try:
         config = load_config(args)
@@ -64,9 +65,10 @@ def run(args) -> int:
         print(f'evaluate-policy: checkpoint not found: {", ".join(missing)}', file=sys.stderr)
         return 2
     try:
+        planner = PlannerConfig.from_mapping(config['planner'], 'planner')
         for path in args.checkpoint:
-            check_intention_rule(path, config)
-    except (ConfigError, CheckpointError) as exc:
+            planner.check_trained_rule(trained_intention_rule(path), str(path))
+    except (ConfigError, CheckpointError) as exc:   # a broken checkpoint, or one trained under another rule
         print(f'evaluate-policy: {exc}', file=sys.stderr)
         return 2
     controllers: dict[str, str | tuple[str, str] | None] = {} if args.no_expert else {EXPERT: None}

@@ -57,6 +57,17 @@ class PlannerConfig:
         return [f'{key}: {recorded.get(key)!r} -> {value!r}' for key, value in current.items()
                 if recorded.get(key) != value]
 
+    def check_trained_rule(self, trained: dict[str, Any] | None, checkpoint: str) -> None:
+        """ConfigError naming the checkpoint and every setting when it was trained under another DLM rule: it would
+        turn at other moments than its data taught it. A checkpoint that does not say (None) is not checked."""
+        from intentionnet_common.config import ConfigError
+
+        differences = [] if trained is None else self.intention_rule_differences(trained)
+        if differences:
+            raise ConfigError(f'{checkpoint}: trained on intentions issued under another rule than these planner '
+                             f'settings ({"; ".join(differences)}, trained -> here); drive it under the rule it '
+                             'was trained under')
+
     @classmethod
     def from_mapping(cls, values: dict[str, Any], source: str = '<config>') -> PlannerConfig:
         """Overlay known keys on the defaults; an unknown key or a wrong type is an error naming it."""

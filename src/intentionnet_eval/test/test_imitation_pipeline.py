@@ -177,7 +177,9 @@ def test_dagger_goes_on_from_an_earlier_run_with_its_own_round_numbers(demonstra
     assert all(group['lr'] == pytest.approx(2e-5) for group in groups['param_groups'])   # --learning-rate
 
 
-def test_the_classical_baselines_drive_the_same_evaluation_routes(config):
+@pytest.fixture(scope='module')
+def expert_and_pid(config):
+    """The expert and the PID baseline on one route, and the controllers each progress report held."""
     from intentionnet_eval.imitation.evaluate_command import evaluate
 
     baselines = Path(__file__).resolve().parents[3] / 'config' / 'baselines.yaml'
@@ -185,10 +187,51 @@ def test_the_classical_baselines_drive_the_same_evaluation_routes(config):
     report = evaluate({'expert': None, 'pid': ('pid', str(baselines))}, parse_world_spec('corridors:1@11'), 1,
                       config[1], seed=5, workers=1, localisation='odometry', progress=False,
                       on_controller=lambda so_far: finished.append(list(so_far['controllers'])))
+    return report, finished
+
+
+def test_the_classical_baselines_drive_the_same_evaluation_routes(expert_and_pid):
+    report, finished = expert_and_pid
     assert finished == [['expert'], ['expert', 'pid']]
     expert, pid = (report['episodes'][name][0] for name in ('expert', 'pid'))
     assert expert['route_length_m'] == pid['route_length_m']   # the same route
     assert pid['driver'] == 'baseline' and pid['reached_goal'], pid
+
+
+def test_a_checkpoint_is_compared_with_an_earlier_report_of_the_same_routes_only(expert_and_pid, config, tmp_path):
+    from intentionnet_common.config import ConfigError
+    from intentionnet_eval.imitation.evaluate_command import (
+        compare_checkpoints,
+        earlier_controller,
+        put_first,
+        settings_digest,
+    )
+
+    earlier, _ = expert_and_pid
+    (tmp_path / 'earlier.json').write_text(json.dumps(earlier))
+    digest = settings_digest(parse_world_spec('corridors:1@11'), 1, 5, 'odometry', config[1])
+    assert digest == earlier['settings_sha256']
+    label, row, episodes = earlier_controller(f'{tmp_path / "earlier.json"}:expert', digest)
+    assert label == 'expert (earlier.json)' and episodes == earlier['episodes']['expert']
+    now = {'controllers': {'pid': earlier['controllers']['pid']}, 'episodes': {'pid': earlier['episodes']['pid']}}
+    put_first(now, label, row, episodes)
+    assert list(now['controllers']) == [label, 'pid']
+    assert compare_checkpoints(now, [label, 'pid'])[f'pid - {label}']['routes'] == 1
+    other_seed = settings_digest(parse_world_spec('corridors:1@11'), 1, 6, 'odometry', config[1])
+    with pytest.raises(ConfigError, match='drove other worlds, routes or settings than this run'):
+        earlier_controller(str(tmp_path / 'earlier.json'), other_seed)
+    with pytest.raises(ConfigError, match=r'no controller "dwa" in .* \(it holds: expert, pid\)'):
+        earlier_controller(f'{tmp_path / "earlier.json"}:dwa', digest)
+    command = [sys.executable, '-m', 'intentionnet_bringup.cli', 'evaluate-policy', '--config', str(config[0]),
+               '--worlds', 'corridors:1@11', '--episodes-per-world', '1', '--localisation', 'odometry', '--no-expert',
+               '--baseline', 'pid', '--baselines-config', str(Path(__file__).resolve().parents[3] / 'config' /
+                                                               'baselines.yaml'),
+               '--against', f'{tmp_path / "earlier.json"}:expert', '--json']
+    result = subprocess.run([*command, '--seed', '5'], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert list(json.loads(result.stdout)) == ['expert (earlier.json)', 'pid']
+    result = subprocess.run([*command, '--seed', '6'], capture_output=True, text=True)
+    assert result.returncode == 2 and 'drove other worlds, routes or settings' in result.stderr
 
 
 def test_generate_goes_on_past_a_failing_episode_and_names_it(config, tmp_path, monkeypatch):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import sys
 from collections import Counter
@@ -41,6 +42,10 @@ def register(subparsers) -> None:
     parser.add_argument('--localisation', choices=('truth', 'odometry'), default=None,
                         help='what the intention tracker is fed (default from the config: odometry)')
     parser.add_argument('--out', type=Path, default=None, help='write the report as JSON here (and a PNG beside it)')
+    parser.add_argument('--against', metavar='REPORT.json[:NAME]', default=None,
+                        help='compare every checkpoint with controller NAME (default: its first checkpoint) of an '
+                             'earlier --out report of the same worlds, routes and settings, instead of driving it '
+                             'again (the evaluation is deterministic)')
     add_common_arguments(parser)
     parser.set_defaults(func=run)
 
@@ -64,11 +69,16 @@ def run(args) -> int:
     if missing:
         print(f'evaluate-policy: checkpoint not found: {", ".join(missing)}', file=sys.stderr)
         return 2
+    episodes_per_world = args.episodes_per_world or settings['episodes_per_world']
+    seed = settings['seed'] if args.seed is None else args.seed
+    localisation = args.localisation or settings['localisation']
     try:
         planner = PlannerConfig.from_mapping(config['planner'], 'planner')
         for path in args.checkpoint:
             planner.check_trained_rule(trained_intention_rule(path), str(path))
-    except (ConfigError, CheckpointError) as exc:   # a broken checkpoint, or one trained under another rule
+        earlier = (earlier_controller(args.against, settings_digest(sources, episodes_per_world, seed, localisation,
+                                                                     config)) if args.against else None)
+    except (ConfigError, CheckpointError) as exc:   # a broken checkpoint, one trained under another rule, a report
         print(f'evaluate-policy: {exc}', file=sys.stderr)
         return 2
     controllers: dict[str, str | tuple[str, str] | None] = {} if args.no_expert else {EXPERT: None}
@@ -85,14 +95,16 @@ def run(args) -> int:
         return 2
     partial = args.out.with_suffix('.partial.json') if args.out else None
     try:
-        report = evaluate(controllers, sources, args.episodes_per_world or settings['episodes_per_world'], config,
-                          settings['seed'] if args.seed is None else args.seed,
-                          args.workers or config['generate']['workers'],
-                          args.localisation or settings['localisation'], progress=not args.no_progress,
+        report = evaluate(controllers, sources, episodes_per_world, config, seed,
+                          args.workers or config['generate']['workers'], localisation, progress=not args.no_progress,
                           on_controller=(lambda so_far: write_json(partial, so_far)) if partial else None)
     except EpisodeError as exc:   # a table missing a route would look better or worse than it is
         print(f'evaluate-policy: {exc}', file=sys.stderr)
         return 1
+    if earlier is not None:
+        put_first(report, *earlier)
+        report['comparisons'] = compare_checkpoints(report, [earlier[0]] + [
+            n for n, c in controllers.items() if isinstance(c, str)])
     if args.out:
         write_json(args.out, report)
         plot_report(report, args.out.with_suffix('.png'))
@@ -110,8 +122,10 @@ def evaluate(controllers: dict[str, str | tuple[str, str] | None], sources, epis
     `on_controller` gets the report so far after each one: an hour of driving is not lost to a stop."""
     from intentionnet_eval.imitation.runner import Job, run_jobs
 
+    digest = settings_digest(sources, episodes_per_world, seed, localisation, config)
     report: dict[str, Any] = {'localisation': localisation, 'seed': seed, 'episodes_per_world': episodes_per_world,
-                              'worlds': [s.name for s in sources], 'controllers': {}, 'episodes': {}}
+                              'worlds': [s.name for s in sources], 'settings_sha256': digest,
+                              'controllers': {}, 'episodes': {}}
     for name, controller in controllers.items():
         baseline = controller if isinstance(controller, tuple) else None
         driver = 'expert' if controller is None else 'baseline' if baseline else 'policy'
@@ -126,6 +140,43 @@ def evaluate(controllers: dict[str, str | tuple[str, str] | None], sources, epis
             on_controller(report)
     report['comparisons'] = compare_checkpoints(report, [n for n, c in controllers.items() if isinstance(c, str)])
     return report
+
+
+def settings_digest(sources, episodes_per_world: int, seed: int, localisation: str, config: dict[str, Any]) -> str:
+    """What decides the routes and how they are driven, hashed: two reports with the same digest drove the same
+    routes under the same rules (with the same code), so their controllers can be paired route by route."""
+    setup = {'worlds': [s.name for s in sources], 'episodes_per_world': episodes_per_world, 'seed': seed,
+             'localisation': localisation,
+             **{section: config[section] for section in ('sim', 'episode', 'expert', 'dart', 'planner', 'routes')}}
+    return hashlib.sha256(json.dumps(setup, sort_keys=True, default=str).encode()).hexdigest()
+
+
+def earlier_controller(spec: str, digest: str) -> tuple[str, dict[str, Any], list[dict[str, Any]]]:
+    """(label, table row, episodes) of controller NAME in REPORT.json[:NAME], if it drove these very routes."""
+    from intentionnet_common.config import ConfigError
+
+    path_text, colon, name = spec.rpartition(':')
+    if not (colon and path_text.endswith('.json')):
+        path_text, name = spec, ''
+    path = Path(path_text)
+    try:
+        earlier = json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise ConfigError(f'--against {spec}: cannot read the report ({exc})') from exc
+    if earlier.get('settings_sha256') != digest:
+        raise ConfigError(f'--against {spec}: {path} drove other worlds, routes or settings than this run '
+                          f'(settings_sha256 {earlier.get("settings_sha256")} against {digest}); drive both here')
+    name = name or next((n for n in earlier['controllers'] if n not in (EXPERT, *BASELINES)), '')
+    if name not in earlier['controllers']:
+        raise ConfigError(f'--against {spec}: no controller "{name}" in {path} '
+                          f'(it holds: {", ".join(earlier["controllers"])})')
+    return f'{name} ({path.name})', earlier['controllers'][name], earlier['episodes'][name]
+
+
+def put_first(report: dict[str, Any], label: str, row: dict[str, Any], episodes: list[dict[str, Any]]) -> None:
+    """An earlier report's controller as the report's first row, the one every checkpoint is compared with."""
+    report['controllers'] = {label: row, **report['controllers']}
+    report['episodes'] = {label: episodes, **report['episodes']}
 
 
 def compare_checkpoints(report: dict[str, Any], checkpoints: list[str]) -> dict[str, dict[str, Any]]:

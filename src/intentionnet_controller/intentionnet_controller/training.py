@@ -344,6 +344,7 @@ class Trainer:
         if learning_rate is not None:
             self._set_learning_rate(learning_rate)
         self.epoch, self.global_step = int(payload['epoch']), int(payload['global_step'])
+        self.initialised_from = payload.get('initialised_from')   # the lineage goes on with the run
         # A validation loss measured on another dataset (a DAgger round's new aggregate) is no bar to beat.
         same_data = payload.get('dataset', {}).get('root') == str(self.dataset.root)
         self.best_val = float(payload['best_val_loss']) if same_data else math.inf

@@ -88,6 +88,8 @@ def test_fine_tune_a_released_checkpoint_from_its_weights(dataset_dir, tmp_path)
     assert all(torch.allclose(start['state_dict'][k].float(), v.float(), atol=1e-3)
                for k, v in payload['state_dict'].items())
     assert all(group['lr'] == pytest.approx(3e-5) for group in start['optimizer']['param_groups'])
+    train(None, dataset_dir, tuned, epochs=1, resume=True, progress=False)
+    assert torch.load(tuned / 'last.pt', weights_only=True)['initialised_from'] == start['initialised_from']
 
 
 def test_resume_on_another_dataset_keeps_its_own_best(dataset_dir, tmp_path):

@@ -115,14 +115,20 @@ def test_torchrun_ddp_with_two_cpu_processes(dataset_dir, tmp_path):
     config = tmp_path / 'tiny.yaml'
     config.write_text(yaml.safe_dump(tiny_config()))
     env = {**os.environ, 'OMP_NUM_THREADS': '1'}
-    done = subprocess.run([sys.executable, '-m', 'torch.distributed.run', '--standalone', '--nproc-per-node=2',
-                           '-m', 'intentionnet_controller.training', '--config', str(config), '--data',
-                           str(dataset_dir), '--out', str(tmp_path / 'run'), '--epochs', '2', '--json'],
-                          env=env, capture_output=True, text=True, timeout=240)
+    for attempt in range(2):
+        run = tmp_path / f'run{attempt}'
+        done = subprocess.run([sys.executable, '-m', 'torch.distributed.run', '--standalone', '--nproc-per-node=2',
+                               '-m', 'intentionnet_controller.training', '--config', str(config), '--data',
+                               str(dataset_dir), '--out', str(run), '--epochs', '2', '--json'],
+                              env=env, capture_output=True, text=True, timeout=240)
+        # gloo's threads can abort a rank as its process exits (SIGABRT, this message; seen once in CI under load):
+        # that teardown race alone is retried, once.
+        if done.returncode == 0 or 'terminate called without an active exception' not in done.stderr:
+            break
     assert done.returncode == 0, done.stderr[-3000:]
-    summary = json.loads((tmp_path / 'run' / 'summary.json').read_text())
+    summary = json.loads((run / 'summary.json').read_text())
     assert summary['world_size'] == 2 and summary['epochs_done'] == 2
-    assert torch.load(tmp_path / 'run' / 'best.pt', weights_only=True)['epoch'] >= 1
+    assert torch.load(run / 'best.pt', weights_only=True)['epoch'] >= 1
 
 
 def test_split_holds_out_sequences_or_tails_and_short_tails_still_validate(dataset_dir):

@@ -65,8 +65,8 @@ class PlannerConfig:
         differences = [] if trained is None else self.intention_rule_differences(trained)
         if differences:
             raise ConfigError(f'{checkpoint}: trained on intentions issued under another rule than these planner '
-                             f'settings ({"; ".join(differences)}, trained -> here); drive it under the rule it '
-                             'was trained under')
+                              f'settings ({"; ".join(differences)}, trained -> here); drive it under the rule it '
+                              'was trained under')
 
     @classmethod
     def from_mapping(cls, values: dict[str, Any], source: str = '<config>') -> PlannerConfig:

@@ -149,15 +149,14 @@ def _select_controller(profile, choice: dict[str, Any], root: Path) -> None:
 def _check_trained_rule(checkpoint: Path, profile) -> None:
     """The stack's planner issues the DLM rule the checkpoint was trained under (ConfigError naming both if not)."""
     from intentionnet_controller.checkpoint import trained_intention_rule
-    from intentionnet_planner.search.config import PlannerConfig, load_params_file
+    from intentionnet_planner.search.config import PlannerConfig, load_params_files
 
     planner = next((spec for spec in profile.nodes if spec.name == 'planner'), None)
     if planner is None:
         return
-    settings = (load_params_file(str(planner.params[-1])) if planner.params else PlannerConfig()).to_dict()
-    settings.update({k: v for k, v in planner.parameters.items() if k in settings})
-    PlannerConfig.from_mapping(settings, f'{profile.name}: planner').check_trained_rule(
-        trained_intention_rule(checkpoint), str(checkpoint))
+    overrides = {k: v for k, v in planner.parameters.items() if k in PlannerConfig().to_dict()}
+    config = load_params_files([str(p) for p in planner.params], overrides, f'{profile.name}: planner')
+    config.check_trained_rule(trained_intention_rule(checkpoint), str(checkpoint))
 
 
 def _node_overrides(overrides: dict[str, dict[str, Any]], site, site_path: Path, start, yaw: float,

@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 from corridor_maps import corridor_map, route_on_map
 
+from intentionnet_common.config import ConfigError
 from intentionnet_planner.intentions.tracker import IntentionTracker
-from intentionnet_planner.search.config import PlannerConfig
+from intentionnet_planner.search.config import PlannerConfig, load_params_files
 from intentionnet_planner.search.route import RouteSegment, assemble_route
 
 L_CORRIDOR = [(0, 0, 20, 2), (18, 0, 20, 20)]
@@ -98,3 +99,15 @@ def test_the_intention_rule_holds_the_settings_that_time_the_words():
     assert 'off_route_updates' not in rule and 'snap_distance_m' not in rule   # they do not change the words
     assert PlannerConfig().intention_rule_differences(rule) == []
     assert PlannerConfig(turn_lookahead_m=3.0).intention_rule_differences(rule) == ['turn_lookahead_m: 2.0 -> 3.0']
+
+
+def test_the_rule_a_stack_runs_merges_its_parameter_files_as_ros_does(tmp_path):
+    base, site = tmp_path / 'planner.yaml', tmp_path / 'site_planner.yaml'
+    base.write_text('/**:\n  ros__parameters:\n    turn_lookahead_m: 3.0\n    goal_radius_m: 2.0\n    site: a\n')
+    site.write_text('/**:\n  ros__parameters:\n    goal_radius_m: 1.5\n')
+    config = load_params_files([str(base), str(site)], {'rdp_tolerance_m': 0.5})
+    assert (config.turn_lookahead_m, config.goal_radius_m, config.rdp_tolerance_m) == (3.0, 1.5, 0.5)
+    assert load_params_files([]) == PlannerConfig()
+    site.write_text('planner: [1, 2]\n')
+    with pytest.raises(ConfigError, match=r'site_planner\.yaml: expected'):
+        load_params_files([str(base), str(site)])

@@ -132,11 +132,25 @@ NODE_PARAMETERS: dict[str, tuple[Any, str, float | None, float | None]] = {
 
 def load_params_file(path: str) -> PlannerConfig:
     """PlannerConfig from a ROS parameter file (`/**: ros__parameters:`), node-only keys ignored."""
+    return load_params_files([path])
+
+
+def load_params_files(paths: list[str], overrides: dict[str, Any] | None = None, where: str = '') -> PlannerConfig:
+    """PlannerConfig the planner node would run with: ROS merges parameter files in order, then launch overrides."""
+    values: dict[str, Any] = {}
+    for path in paths:
+        values.update(_ros_parameters(str(path)))
+    values.update(overrides or {})
+    return PlannerConfig.from_mapping({k: v for k, v in values.items() if k not in NODE_PARAMETERS},
+                                      where or ', '.join(map(str, paths)) or 'planner parameters')
+
+
+def _ros_parameters(path: str) -> dict[str, Any]:
+    """The `ros__parameters` of a parameter file's one node entry."""
     from intentionnet_common.config import ConfigError, load_yaml
 
     data = load_yaml(path)
     try:
-        values = dict(next(iter(data.values()))['ros__parameters'])
+        return dict(next(iter(data.values()))['ros__parameters'])
     except (StopIteration, KeyError, TypeError, AttributeError):
         raise ConfigError(f'{path}: expected "/**: ros__parameters: {{...}}"') from None
-    return PlannerConfig.from_mapping({k: v for k, v in values.items() if k not in NODE_PARAMETERS}, str(path))

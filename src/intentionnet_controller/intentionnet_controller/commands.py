@@ -80,6 +80,9 @@ def add_train_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--dropout', type=float, default=None,
                         help='with --resume or --init-from: train at this dropout rate instead of the '
                              'checkpoint\'s')
+    parser.add_argument('--ema-decay', type=float, default=None,
+                        help='with --resume or --init-from: from now on save the moving average of the weights '
+                             '(this decay per update, e.g. 0.999) as the policy instead of the last update\'s')
     parser.add_argument('--json', action='store_true', help='print the run summary as JSON (no progress bar)')
 
 
@@ -108,7 +111,7 @@ def run_train(args: argparse.Namespace) -> int:
     try:
         summary = train(args.config, args.data, args.out, epochs=args.epochs, max_minutes=args.max_minutes,
                         resume=args.resume, progress=not args.json, learning_rate=args.lr,
-                        dropout=args.dropout, init_from=args.init_from)
+                        dropout=args.dropout, init_from=args.init_from, ema_decay=args.ema_decay)
     except (CheckpointError, ConfigError, DatasetError, OSError) as exc:
         return _fail(exc)
     if int(os.environ.get('RANK', '0')) != 0:
@@ -129,7 +132,8 @@ def _torchrun(args: argparse.Namespace, nproc: int) -> int:
                '-m', 'intentionnet_controller.training', '--config', args.config, '--data', args.data,
                '--out', args.out]
     for flag, value in (('--epochs', args.epochs), ('--max-minutes', args.max_minutes), ('--lr', args.lr),
-                        ('--dropout', args.dropout), ('--init-from', args.init_from)):
+                        ('--dropout', args.dropout), ('--init-from', args.init_from),
+                        ('--ema-decay', args.ema_decay)):
         if value is not None:
             command += [flag, str(value)]
     command += ['--resume'] * args.resume + ['--json'] * args.json

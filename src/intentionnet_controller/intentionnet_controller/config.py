@@ -43,6 +43,8 @@ TRAINING_DEFAULTS: dict[str, Any] = {
     'mirror_probability': 0.5,
     'balance': {'enabled': True, 'min_share': 0.2, 'ratio': 1.0},
     'grad_clip': 10.0,
+    'ema_decay': 0.0,                 # 0: the policy is the last update's weights; else their moving average,
+                                      # steadier in closed loop than any one update (see the model card)
     'num_workers': 0,
     'seed': 0,
     'max_minutes': 0.0,               # 0: no time limit; otherwise stop (and save) after this long
@@ -100,6 +102,8 @@ def _validate(config: dict[str, Any], name: str) -> None:
                           f'got k1={training["k1"]}, k2={training["k2"]}')
     if training['sequence_length'] < training['k1']:
         raise ConfigError(f'{name}: "training.sequence_length" must be at least k1')
+    if not 0.0 <= training['ema_decay'] < 1.0:
+        raise ConfigError(f'{name}: "training.ema_decay" must be in [0, 1), got {training["ema_decay"]}')
     if not 0.0 <= training['val_fraction'] < 1.0:
         raise ConfigError(f'{name}: "training.val_fraction" must be in [0, 1)')
     for key in ('left', 'center', 'right', 'cmd_vel', 'intention'):

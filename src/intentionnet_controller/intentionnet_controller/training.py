@@ -18,6 +18,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F  # noqa: N812 - the usual name
 from torch import Tensor, nn
+from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
 
 from intentionnet_common.files import file_sha256
 
@@ -136,6 +137,9 @@ class Trainer:
             self.net = nn.parallel.DistributedDataParallel(
                 self.model, device_ids=[device.index] if device.type == 'cuda' else None,
                 find_unused_parameters=True)  # only the routed intention's memory and head are used
+        decay = self.train_cfg['ema_decay']
+        self.average = AveragedModel(self.model, multi_avg_fn=get_ema_multi_avg_fn(decay)) if decay else None
+        self.policy: nn.Module = self.average.module if self.average else self.model   # what is saved and driven
         self.optimizer = torch.optim.AdamW(self.model.parameters(), lr=learning_rate(self.train_cfg),
                                            weight_decay=self.train_cfg['weight_decay'])
         self.scheduler = torch.optim.lr_scheduler.MultiStepLR(
@@ -226,25 +230,27 @@ class Trainer:
             loss.backward()
             nn.utils.clip_grad_norm_(self.model.parameters(), self.train_cfg['grad_clip'])
             self.optimizer.step()
+            if self.average is not None:
+                self.average.update_parameters(self.model)
             losses.append(float(loss.detach()))
             state, done = snapshot, t
             self.global_step += 1
         return float(np.mean(losses))
 
     def validate(self) -> dict[str, float]:
-        """Loss and mean absolute errors (m/s, rad/s) over the held-out windows, dropout off, no truncation."""
-        self.model.eval()
+        """The policy's loss and mean absolute errors (m/s, rad/s) on held-out windows, dropout off, no truncation."""
+        self.policy.eval()
         sums = torch.zeros(4, dtype=torch.float64)  # squared error, |dv|, |dw|, count
         with torch.no_grad():
             for length, windows in validation_windows(self.val_segments, self.train_cfg['sequence_length'],
                                                       self.train_cfg['k1']).items():
                 for batch in self.loader(windows[self.dist.rank::self.dist.world], length):
                     images, intention, target = self.prepare(batch, augment=False)
-                    out, _ = self.model(images, intention)
+                    out, _ = self.policy(images, intention)
                     err = (out - target).double().cpu()
                     sums += torch.tensor([float((err ** 2).mean(-1).sum()), float(err[..., 0].abs().sum()),
                                           float(err[..., 1].abs().sum()), float(err[..., 0].numel())])
-        self.model.train()
+        self.policy.train()
         if self.dist.world > 1:
             torch.distributed.all_reduce(sums)
         if sums[3] == 0:
@@ -322,8 +328,10 @@ class Trainer:
     def checkpoint(self, score: float) -> dict[str, Any]:
         """The policy file plus what resuming needs."""
         manifest = self.dataset.manifest
+        averaging = ({'training_state_dict': {k: v.detach().cpu() for k, v in self.model.state_dict().items()},
+                      'ema_updates': int(self.average.n_averaged)} if self.average is not None else {})
         return checkpoint_dict(
-            self.model, self.model_cfg, epoch=self.epoch, global_step=self.global_step, val_loss=score,
+            self.policy, self.model_cfg, **averaging, epoch=self.epoch, global_step=self.global_step, val_loss=score,
             best_val_loss=self.best_val, training_config=self.train_cfg,
             optimizer=self.optimizer.state_dict(), scheduler=self.scheduler.state_dict(),
             dataset={'root': str(self.dataset.root), 'frame_stride': manifest['frame_stride'],
@@ -357,9 +365,13 @@ class Trainer:
         self.initialised_from = {'path': str(path), 'sha256': file_sha256(path)}
 
     def _load_weights(self, path: Path, payload: dict[str, Any]) -> None:
-        """The checkpoint's weights into this run's model (CheckpointError naming the file when they do not fit)."""
+        """The checkpoint's weights into this run's model (CheckpointError naming the file when they do not fit):
+        the optimiser's own weights where it kept a moving average, which goes on from its policy weights."""
         try:
-            self.model.load_state_dict(payload['state_dict'])
+            self.model.load_state_dict(payload.get('training_state_dict', payload['state_dict']))
+            if self.average is not None:
+                self.average.module.load_state_dict(payload['state_dict'])
+                self.average.n_averaged.fill_(max(1, int(payload.get('ema_updates', 1))))
         except RuntimeError as exc:
             raise CheckpointError(f'{path}: weights do not fit this run\'s model: {exc}') from exc
 
@@ -384,7 +396,8 @@ def _distributed() -> Distributed:
 def train(config: str | Path | dict[str, Any] | None, data_dir: str | Path, out_dir: str | Path,
           epochs: int | None = None, max_minutes: float | None = None, resume: bool = False,
           progress: bool = True, device: str | None = None, learning_rate: float | None = None,
-          dropout: float | None = None, init_from: str | Path | None = None) -> dict[str, Any]:
+          dropout: float | None = None, init_from: str | Path | None = None,
+          ema_decay: float | None = None) -> dict[str, Any]:
     """Train a controller from a config (file or dict) on a dataset folder into out_dir.
 
     Writes out_dir/{last.pt, best.pt, config.json, summary.json, tensorboard/}; `epochs` and
@@ -393,6 +406,7 @@ def train(config: str | Path | dict[str, Any] | None, data_dir: str | Path, out_
     `dropout` when given (the weights fit any rate; the small DECISION fits its data better without).
     `init_from` starts a new run from another checkpoint's weights and model (a released one has no
     optimiser to resume): the config gives the training settings, `learning_rate` and `dropout` may override.
+    `ema_decay` (either way of going on) saves the moving average of the weights as the policy from now on.
     Returns the summary (epochs done, best validation loss, frames/s, checkpoint paths)."""
     out_dir = Path(out_dir)
     last = out_dir / 'last.pt'
@@ -407,13 +421,15 @@ def train(config: str | Path | dict[str, Any] | None, data_dir: str | Path, out_
     elif last.exists():
         raise ConfigError(f'{out_dir}: already holds a run (last.pt); use --resume or another --out')
     continuing = resume or init_from is not None
-    if learning_rate is not None and not (continuing and learning_rate > 0):
-        raise ConfigError(f'learning rate {learning_rate}: only a positive rate for a run that goes on from '
-                          'earlier weights (--resume or --init-from); a new run takes training.base_lr from its config')
-    if dropout is not None and not (continuing and 0.0 <= dropout < 1.0):
-        raise ConfigError(f'dropout {dropout}: only a rate in [0, 1) for a run that goes on from earlier weights '
-                          '(--resume or --init-from); a new run takes model.dropout from its config')
+    _check_continuation_setting('learning rate', learning_rate, 'a positive rate', 'training.base_lr', continuing,
+                                learning_rate is not None and learning_rate > 0)
+    _check_continuation_setting('dropout', dropout, 'a rate in [0, 1)', 'model.dropout', continuing,
+                                dropout is not None and 0.0 <= dropout < 1.0)
+    _check_continuation_setting('EMA decay', ema_decay, 'a decay in [0, 1)', 'training.ema_decay', continuing,
+                                ema_decay is not None and 0.0 <= ema_decay < 1.0)
     cfg = load_config(config)
+    if ema_decay is not None:
+        cfg['training']['ema_decay'] = ema_decay
     source = read_checkpoint(init_from) if init_from is not None else None
     if source is not None:
         cfg['model'] = model_config_only(source['model_config'])   # the weights fix the network's shape
@@ -443,6 +459,14 @@ def train(config: str | Path | dict[str, Any] | None, data_dir: str | Path, out_
         torch.distributed.barrier()
         torch.distributed.destroy_process_group()
     return summary
+
+
+def _check_continuation_setting(name: str, value: float | None, expected: str, config_key: str, continuing: bool,
+                                valid: bool) -> None:
+    """--lr, --dropout and --ema-decay change a run that goes on from earlier weights; a new run reads its config."""
+    if value is not None and not (continuing and valid):
+        raise ConfigError(f'{name} {value}: only {expected} for a run that goes on from earlier weights '
+                          f'(--resume or --init-from); a new run takes {config_key} from its config')
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -92,6 +92,38 @@ def test_fine_tune_a_released_checkpoint_from_its_weights(dataset_dir, tmp_path)
     assert torch.load(tuned / 'last.pt', weights_only=True)['initialised_from'] == start['initialised_from']
 
 
+def test_the_policy_is_the_moving_average_of_the_weights_and_resumes_with_them(dataset_dir, tmp_path):
+    from intentionnet_controller import load_policy
+    from intentionnet_eval.imitation.release import release_checkpoint
+
+    plain = tmp_path / 'plain'
+    train(tiny_config(**OVERFIT), dataset_dir, plain, epochs=1, progress=False)
+    with pytest.raises(ConfigError, match=r'EMA decay 0\.5: only a decay'):
+        train(tiny_config(), dataset_dir, tmp_path / 'new', epochs=1, progress=False, ema_decay=0.5)
+    runs = {decay: shutil.copytree(plain, tmp_path / f'ema_{decay}') for decay in (1e-9, 0.5)}
+    for decay, run in runs.items():
+        train(None, dataset_dir, run, epochs=2, resume=True, progress=False, ema_decay=decay)
+    start = torch.load(plain / 'last.pt', weights_only=True)
+    follows, averaged = (torch.load(run / 'last.pt', weights_only=True) for run in runs.values())
+    steps = averaged['global_step'] - start['global_step']
+    assert steps > 1 and averaged['ema_updates'] == 1 + steps   # the average began at the resumed weights
+    assert averaged['training_config']['ema_decay'] == 0.5
+    for payload, same in ((follows, True), (averaged, False)):
+        policy, raw = payload['state_dict'], payload['training_state_dict']
+        assert all(torch.allclose(policy[k], raw[k], atol=1e-6) for k in policy) == same
+    # the same updates either way: the decay changes only what is saved as the policy
+    assert all(torch.equal(follows['training_state_dict'][k], v) for k, v in averaged['training_state_dict'].items())
+    train(None, dataset_dir, runs[0.5], epochs=3, resume=True, progress=False)
+    later = torch.load(runs[0.5] / 'last.pt', weights_only=True)
+    assert later['ema_updates'] == averaged['ema_updates'] + later['global_step'] - averaged['global_step']
+    released = tmp_path / 'released.pt'
+    release_checkpoint(runs[0.5] / 'last.pt', released)
+    kept = torch.load(released, weights_only=True)
+    assert 'training_state_dict' not in kept
+    assert all(torch.equal(kept['state_dict'][k], v) for k, v in later['state_dict'].items())
+    load_policy(released)
+
+
 def test_resume_on_another_dataset_keeps_its_own_best(dataset_dir, tmp_path):
     first = tmp_path / 'first'
     train(tiny_config(), dataset_dir, first, epochs=1, progress=False)

@@ -8,7 +8,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-TRAINING_ONLY_KEYS = ('optimizer', 'scheduler')
+TRAINING_ONLY_KEYS = ('optimizer', 'scheduler', 'training_state_dict')
 
 
 def release_checkpoint(source: Path, target: Path) -> str:

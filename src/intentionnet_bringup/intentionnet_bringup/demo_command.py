@@ -155,7 +155,7 @@ def _check_trained_rule(checkpoint: Path, profile) -> None:
     if planner is None:
         return
     overrides = {k: v for k, v in planner.parameters.items() if k in PlannerConfig().to_dict()}
-    config = load_params_files([str(p) for p in planner.params], overrides, f'{profile.name}: planner')
+    config = load_params_files(list(planner.params), overrides, f'{profile.name}: planner')
     config.check_trained_rule(trained_intention_rule(checkpoint), str(checkpoint))
 
 

@@ -31,11 +31,11 @@ def run(args: argparse.Namespace) -> int:
     """Print the route (text or JSON); 1 with a clear message when there is none."""
     from intentionnet_common.config import ConfigError
     from intentionnet_planner.maplite import SiteError, load_site, parse_place
-    from intentionnet_planner.search.config import PlannerConfig, load_params_file
+    from intentionnet_planner.search.config import load_params_files
     from intentionnet_planner.search.route_planner import plan_route
 
     try:
-        config = load_params_file(args.config) if args.config else PlannerConfig()
+        config = load_params_files([args.config] if args.config else [])
         site = load_site(args.site)
         start, goal = parse_place(site, args.start), parse_place(site, args.goal)
         route = plan_route(site, start, goal, config)

@@ -130,13 +130,9 @@ NODE_PARAMETERS: dict[str, tuple[Any, str, float | None, float | None]] = {
 }
 
 
-def load_params_file(path: str) -> PlannerConfig:
-    """PlannerConfig from a ROS parameter file (`/**: ros__parameters:`), node-only keys ignored."""
-    return load_params_files([path])
-
-
-def load_params_files(paths: list[str], overrides: dict[str, Any] | None = None, where: str = '') -> PlannerConfig:
-    """PlannerConfig the planner node would run with: ROS merges parameter files in order, then launch overrides."""
+def load_params_files(paths: list, overrides: dict[str, Any] | None = None, where: str = '') -> PlannerConfig:
+    """PlannerConfig the planner node would run with from ROS parameter files (`/**: ros__parameters:`, node-only
+    keys ignored): ROS merges them in order, then the launch overrides; none gives the defaults."""
     values: dict[str, Any] = {}
     for path in paths:
         values.update(_ros_parameters(str(path)))

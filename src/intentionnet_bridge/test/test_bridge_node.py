@@ -3,7 +3,6 @@
 import os
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -63,25 +62,28 @@ def bridge(map_yaml):
 def test_sensors_watchdog_and_teleport(bridge):
     node, executor, received, cmd, teleport = bridge
     spin = lambda: executor.spin_once(timeout_sec=0.05)  # noqa: E731
-    wait_for(lambda: len(received['images']) == 3 and received['truth'] and received['scan'], 20, 'sensors', spin)
+    wait_for(lambda: len(received['images']) == 3 and received['odom'] and received['truth'] and received['scan'], 60,
+             'sensors', spin)
     image = received['images']['center']
     assert (image.encoding, image.width, image.height) == ('rgb8', 112, 112)
     assert received['truth'][-1].header.frame_id == 'plan' and received['odom'][-1].header.frame_id == 'odom'
     wait_for(lambda: cmd.get_subscription_count() > 0 and teleport.get_subscription_count() > 0, 10, 'matching', spin)
-    # drive while commands keep coming
+    # drive while commands keep coming (for as long as a loaded machine needs to step the simulation that far)
     start_x = received['truth'][-1].pose.pose.position.x
-    deadline = time.monotonic() + 1.0
-    while time.monotonic() < deadline:
+
+    def drive() -> None:
         cmd.publish(Twist(linear=Vector3(x=1.0)))
         spin()
-    moving = received['truth'][-1]
-    assert moving.pose.pose.position.x > start_x + 0.3 and moving.twist.twist.linear.x > 0.3
+
+    wait_for(lambda: received['truth'][-1].pose.pose.position.x > start_x + 0.3
+             and received['truth'][-1].twist.twist.linear.x > 0.3, 30, 'the robot to drive forward', drive)
     # commands stop: within the 0.25 s watchdog plus the deceleration, the robot stands still
     sim = node.driver.sim
     wait_for(lambda: sim.velocity[0] < 0.05, 10, 'the robot to stop', spin)
     assert sim.time - node.watchdog.last_command_at < 0.25 + 1.0 / 1.5 + 0.3
     wait_for(lambda: received['truth'][-1].twist.twist.linear.x < 1e-3, 10, 'ground truth at rest', spin)
-    wait_for(lambda: int(status_values(received['status'][-1])['watchdog_timeouts']) >= 1, 5, 'status', spin)
+    wait_for(lambda: received['status'] and int(status_values(received['status'][-1])['watchdog_timeouts']) >= 1, 5,
+             'status', spin)
     assert received['clock'][-1].clock.sec > received['clock'][0].clock.sec
     # teleport into the other room
     target = PoseStamped()
@@ -138,21 +140,17 @@ def test_spot_backend_stops_when_a_camera_stops_and_sits_on_shutdown(monkeypatch
         def velocities():
             return [c[1][1] for c in fake.calls if c[0] == 'robot_command' and c[1][0] == 'velocity']
 
-        deadline = time.monotonic() + 1.5
-        while time.monotonic() < deadline:
-            for publisher in inputs:
+        def feed(cameras: list) -> None:
+            for publisher in cameras:
                 publisher.publish(frame)
             cmd.publish(Twist(linear=Vector3(x=0.7)))
             spin()
-        assert relayed and 0.7 in velocities()
+
+        wait_for(lambda: relayed and 0.7 in velocities(), 30, 'a relayed image and the commanded velocity',
+                 lambda: feed(inputs))
         # the left camera falls silent: the robot is stopped and the status says why
-        deadline = time.monotonic() + 1.5
-        while time.monotonic() < deadline:
-            for publisher in inputs[1:]:
-                publisher.publish(frame)
-            cmd.publish(Twist(linear=Vector3(x=0.7)))
-            spin()
-        assert velocities()[-1] == 0.0
+        wait_for(lambda: 'camera left' in (node.problem or '') and velocities()[-1] == 0.0, 30,
+                 'the robot stopped for the silent camera', lambda: feed(inputs[1:]))
         wait_for(lambda: statuses and 'camera left' in statuses[-1].status[0].message, 5, 'camera fault', spin)
     finally:
         del fake.calls[:]

@@ -71,15 +71,16 @@ def test_nodes_start_after_status_and_stop_in_reverse_order(tmp_path, ros_node):
 
 
 def test_a_crashing_node_is_restarted_then_the_stack_gives_up(tmp_path, ros_node):
+    # The crash must come well after start() has received a status, or it reads as a death while starting.
     profile = write_profile(tmp_path, [
-        {'name': 'flaky', 'command': STATUS_NODE, 'parameters': {'crash_after_s': 0.5},
+        {'name': 'flaky', 'command': STATUS_NODE, 'parameters': {'crash_after_s': 5.0},
          'on_exit': 'restart', 'max_restarts': 1}])
     stack = Orchestrator(profile, tmp_path / 'run', ros_node)
     try:
         stack.start(spin(ros_node))
-        wait_for(lambda: stack.nodes[0].restarts == 1, 20.0, 'one restart',
+        wait_for(lambda: stack.nodes[0].restarts == 1, 60.0, 'one restart',
                  poll=lambda: (stack.poll(), rclpy.spin_once(ros_node, timeout_sec=0.05)))
-        wait_for(lambda: not stack.poll(), 20.0, 'the stack to give up',
+        wait_for(lambda: not stack.poll(), 60.0, 'the stack to give up',
                  poll=lambda: rclpy.spin_once(ros_node, timeout_sec=0.05))
         assert 'flaky exited with code 3' in stack.failure
     finally:

@@ -72,17 +72,23 @@ def test_node_commands_and_watchdog(ros, checkpoint):
     with node_processes(command):
         wait_for(lambda: all(p.get_subscription_count() > 0 for p in [*cameras, intention])
                  and ros.count_publishers('cmd_vel') > 0, 60.0, 'controller_node to start', spin)
-        wait_for(lambda: 'state' in status, 10.0, 'a status message', spin)
-        wait_for(lambda: status.get('state') == 'driving' and int(status['steps']) > 3, 20.0, 'driving',
-                 drive('forward'))
-        moving = [m for m in received if m.linear.x != 0.0 or m.angular.z != 0.0]
-        assert moving and all(np.isfinite([m.linear.x, m.angular.z]).all() for m in moving)
+        wait_for(lambda: 'state' in status, 30.0, 'a status message', spin)
+
+        def moving() -> list[Twist]:
+            return [m for m in received if m.linear.x != 0.0 or m.angular.z != 0.0]
+
+        # cmd_vel and the status are separate topics: the commands may arrive after the status that counts them
+        wait_for(lambda: status.get('state') == 'driving' and int(status['steps']) > 3 and moving(), 30.0,
+                 'driving', drive('forward'))
+        assert all(np.isfinite([m.linear.x, m.angular.z]).all() for m in moving())
         received.clear()
         wait_for(lambda: status.get('state') == 'cameras stale', 5.0, 'stale cameras reported', spin)
         wait_for(lambda: len(received) >= 3 and all(m.linear.x == 0.0 and m.angular.z == 0.0 for m in received[-3:]),
                  5.0, 'zero commands while the cameras are stale', spin)
-        wait_for(lambda: status.get('state') == 'stop', 5.0, 'stop reported', drive('stop'))
-        assert received[-1].linear.x == 0.0 and received[-1].angular.z == 0.0
+        wait_for(lambda: status.get('state') == 'stop', 30.0, 'stop reported', drive('stop'))
+        # a frame that came before the word may still have been driven: wait for the zero of the stop itself
+        wait_for(lambda: received[-1].linear.x == 0.0 and received[-1].angular.z == 0.0, 30.0,
+                 'a zero command after stop', drive('stop'))
 
 
 def test_play_republishes_a_bag_on_its_topics(ros, bag):
@@ -92,16 +98,15 @@ def test_play_republishes_a_bag_on_its_topics(ros, bag):
     player = subprocess.Popen([sys.executable, '-m', 'intentionnet_bringup.cli', 'play', str(bag), '--rate', '4',
                                '--delay', '3', '--topics', 'cmd_vel', 'intention/dlm'], env=env,
                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    spin = lambda: rclpy.spin_once(ros, timeout_sec=0.05)  # noqa: E731
     try:
-        wait_for(lambda: player.poll() is not None, 60.0, 'play to finish',
-                 lambda: rclpy.spin_once(ros, timeout_sec=0.05))
-        for _ in range(20):
-            rclpy.spin_once(ros, timeout_sec=0.02)
+        wait_for(lambda: player.poll() is not None, 60.0, 'play to finish', spin)
     finally:
         if player.poll() is None:
             player.kill()
         output = player.communicate()[0]
     assert player.returncode == 0, output
     assert 'published 270 messages' in output  # 135 commands and 135 intentions
-    assert len(received) > 100
+    # spin_once takes one message: a test process that fell behind still holds commands in its queue
+    wait_for(lambda: len(received) > 100, 30.0, 'more than 100 of the 135 commands', spin)
     assert {round(m.linear.x, 3) for m in received} <= {0.6, 0.3}

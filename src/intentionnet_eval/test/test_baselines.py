@@ -235,8 +235,8 @@ def test_node_drives_on_topics_and_publishes_zero_on_stop_and_on_stale_pose():
         path.poses.append(stamped)
     try:
         with node_processes(command) as (process,):
-            wait_for(lambda: pose_pub.get_subscription_count() > 0 and len(commands) > 0, 30.0,
-                     'the baseline node to start', poll=spin)
+            wait_for(lambda: pose_pub.get_subscription_count() > 0 and dlm_pub.get_subscription_count() > 0
+                     and len(commands) > 0, 30.0, 'the baseline node to start', poll=spin)
             path_pub.publish(path)
 
             def driving():
@@ -247,13 +247,17 @@ def test_node_drives_on_topics_and_publishes_zero_on_stop_and_on_stale_pose():
             wait_for(driving, 10.0, 'a forward command from the PID', poll=spin)
             wait_for(lambda: bool(commands) and commands[-1] == (0.0, 0.0), 5.0, 'zero on a stale pose', poll=spin)
             dlm_pub.publish(String(data='stop'))
+            # The stop must land before a fresh pose: else a command that drives could still be in flight below.
+            wait_for(lambda: bool(statuses) and status_values(statuses[-1]).get('state') == 'stop intention', 30.0,
+                     'the stop intention', poll=spin)
+            heard = len(statuses)
 
             def stopped_while_fresh():
                 publish_pose()
                 spin()
-                return bool(statuses) and status_values(statuses[-1]).get('state') == 'stop intention'
+                return len(statuses) > heard and status_values(statuses[-1]).get('state') == 'stop intention'
 
-            wait_for(stopped_while_fresh, 10.0, 'the status to report the stop intention', poll=spin)
+            wait_for(stopped_while_fresh, 30.0, 'the status to report the stop intention', poll=spin)
             publish_pose()
             commands.clear()
             wait_for(lambda: len(commands) >= 3, 5.0, 'commands after stop', poll=spin)

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 import rclpy
+from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from nav_msgs.msg import Odometry
@@ -45,6 +46,11 @@ class Probe:
         self.node.create_subscription(DiagnosticArray, 'localiser/status', self.statuses.append, 10)
         self.time = 1000.0
         self.x = 0.0
+        self.stamp = Time()  # of the latest odometry sent
+
+    def answered(self) -> bool:
+        """Whether the latest pose is the one for the latest odometry (poses lag on a loaded machine)."""
+        return bool(self.poses) and self.poses[-1].header.stamp == self.stamp
 
     def spin(self) -> None:
         """Deliver what has arrived (spin_once runs one callback: poses would starve the status)."""
@@ -63,6 +69,7 @@ class Probe:
             o = msg.pose.pose.orientation
             o.x, o.y, o.z, o.w = quaternion_from_yaw(0.0)
             self.odom.publish(msg)
+            self.stamp = msg.header.stamp
             self.spin()
 
     def send_fix(self, easting: float, northing: float) -> None:
@@ -110,6 +117,7 @@ def test_odometry_in_poses_out_exit_reanchoring_gps_mode_and_timeout(probe):
         pose = probe.poses[-1]
         assert pose.header.frame_id == 'lab_l1'
         assert (pose.pose.position.x, pose.pose.position.y) == pytest.approx((2.0, 3.0 + probe.x - start), abs=1e-6)
+        probe.wait(lambda: probe.modes, 'the latched localisation/mode')  # another topic than the poses
         assert probe.modes[-1] == 'odometry'
 
         probe.walk(1, x=math.nan)
@@ -123,7 +131,7 @@ def test_odometry_in_poses_out_exit_reanchoring_gps_mode_and_timeout(probe):
             probe.send_fix(EXIT_E + probe.x - at_exit, EXIT_N)
         probe.wait(lambda: probe.modes[-1] == 'gps', 'GPS mode after the good fixes')
         probe.walk(1)
-        probe.wait(lambda: probe.poses[-1].header.frame_id == 'utm', 'a pose in the utm layer')
+        probe.wait(lambda: probe.answered() and probe.poses[-1].header.frame_id == 'utm', 'a pose in the utm layer')
         last = probe.poses[-1].pose
         assert math.hypot(last.position.x - (EXIT_E + probe.x - at_exit), last.position.y - EXIT_N) < 1.0
         o = last.orientation
@@ -156,9 +164,10 @@ def test_initialpose_places_the_robot_in_the_layer_of_its_frame_id(probe):
     with node_processes(command) as (node,):
         probe.wait(lambda: probe.odom.get_subscription_count() > 0 and initial.get_subscription_count() > 0,
                    'the localiser to subscribe', 30.0)
-        wait_for(lambda: probe.statuses, 10.0, 'a status', poll=lambda: probe.walk(1))
-        level, message, _ = probe.last_status()
-        assert level == status.WARN and 'initial pose' in message and not probe.poses
+        # Until odometry flows the status is ERROR (no odometry): wait for the one that asks for a pose.
+        wait_for(lambda: probe.statuses and probe.last_status()[0] == status.WARN, 30.0, 'a WARN status',
+                 poll=lambda: probe.walk(1))
+        assert 'initial pose' in probe.last_status()[1] and not probe.poses
         msg = PoseWithCovarianceStamped()
         msg.header.frame_id = 'lab_l2'
         msg.pose.pose.position.x, msg.pose.pose.position.y = 7.0, -1.0

@@ -94,7 +94,9 @@ def test_planner_answers_a_goal_with_intentions_and_announces_exit_crossings():
             assert list(dict.fromkeys(frames)) == ['lab_l2', 'lab_l1']
             probe.words.clear()
             probe.walk('lab_l2', (20.0, 19.5), (5.0, 19.5))
-            wait_for(lambda: probe.crossings, 10.0, 'plan/exit_crossed', poll=probe.spin)
+            # the words come on their own topic and timer: the crossing does not say one was heard on the way
+            wait_for(lambda: probe.crossings and 'forward' in probe.words, 30.0, 'plan/exit_crossed and a forward',
+                     poll=probe.spin)
             crossing = probe.crossings[0]
             assert crossing['exit'] == 'lab_l1_stairs_w' and crossing['layer'] == 'lab_l1'
             assert abs(crossing['x'] - 5.0) < 0.5 and abs(crossing['y'] - 19.5) < 0.5
@@ -102,17 +104,17 @@ def test_planner_answers_a_goal_with_intentions_and_announces_exit_crossings():
             assert crossing['from']['layer'] == 'lab_l2' and crossing['from']['x'] < 5.0 + 1.5  # the pose it came from
             assert 'forward' in probe.words and 'left' not in probe.words
             probe.walk('lab_l1', (5.0, 19.5), (24.0, 19.5))
-            wait_for(lambda: probe.words and probe.words[-1] == 'left', 5.0, 'the left turn ahead', poll=probe.spin)
+            wait_for(lambda: probe.words and probe.words[-1] == 'left', 30.0, 'the left turn ahead', poll=probe.spin)
             probe.walk('lab_l1', (28.0, 19.8), (29.2, 29.6), step=0.4)
-            wait_for(lambda: probe.words and probe.words[-1] == 'stop', 5.0, 'stop at the goal', poll=probe.spin)
-            wait_for(lambda: probe.images and float(probe.status_values().get('distance_left_m') or 1e9) < 1.5, 10.0,
+            wait_for(lambda: probe.words and probe.words[-1] == 'stop', 30.0, 'stop at the goal', poll=probe.spin)
+            wait_for(lambda: probe.images and float(probe.status_values().get('distance_left_m') or 1e9) < 1.5, 30.0,
                      'an LPE image and a status at the goal', poll=probe.spin)
             image = probe.images[-1]
             assert (image.width, image.height, image.encoding, len(image.data)) == (112, 112, 'rgb8', 112 * 112 * 3)
             pixels = np.frombuffer(bytes(image.data), np.uint8).reshape(112, 112, 3).astype(int)
             red_rows = np.nonzero((pixels[..., 0] > 200) & (pixels[..., 1] < 80) & (pixels[..., 2] < 80))[0]
             assert red_rows.size > 20 and red_rows.min() >= 50  # the walked path trails behind (below) the robot
-            wait_for(lambda: probe.status_values().get('intention') == 'stop', 5.0,  # the status comes at its own rate
+            wait_for(lambda: probe.status_values().get('intention') == 'stop', 30.0,  # the status comes at its own rate
                      'a status saying stop', poll=probe.spin)
             values = probe.status_values()
             assert values['active_layer'] == 'lab_l1' and values['exit_crossed'] == 'lab_l1_stairs_w'

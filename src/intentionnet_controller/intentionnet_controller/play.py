@@ -39,7 +39,11 @@ def register(subparsers) -> None:
     parser.add_argument('--remap', action='append', default=[], metavar='A:=B', help='publish topic A as B')
     parser.add_argument('--topics', nargs='+', metavar='T', help='only these bag topics')
     parser.add_argument('--delay', type=float, default=1.0,
-                        help='seconds to wait after creating publishers, so subscribers can match')
+                        help='at most this many seconds to wait, before playing, for every topic to have a '
+                             'subscriber (playing starts as soon as all have one)')
+    parser.add_argument('--ack-timeout', type=float, default=5.0,
+                        help='at most this many seconds to wait at the end for subscribers to acknowledge the '
+                             'last messages (reliable QoS) before exiting')
     parser.set_defaults(func=run)
 
 
@@ -74,11 +78,12 @@ def run(args: argparse.Namespace) -> int:
                     continue
                 publishers[conn.id] = node.create_publisher(cls, output_topic(conn.topic, remaps),
                                                             QoSProfile(depth=100))
-            time.sleep(args.delay)
+            _wait_for_subscribers(publishers.values(), args.delay)
             while True:
                 published += _play_once(reader, publishers, args.rate)
                 if not args.loop:
                     break
+            _wait_for_acks(publishers.values(), args.ack_timeout)
     except BagError as exc:
         print(f'error: {exc}', file=sys.stderr)
         return 1
@@ -90,6 +95,22 @@ def run(args: argparse.Namespace) -> int:
             rclpy.shutdown()
     print(f'published {published} messages')
     return 0
+
+
+def _wait_for_subscribers(publishers, timeout_s: float) -> None:
+    """Messages published before a subscriber has matched are lost: give discovery its time, but no more."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline and not all(p.get_subscription_count() > 0 for p in publishers):
+        time.sleep(0.05)
+
+
+def _wait_for_acks(publishers, timeout_s: float) -> None:
+    """Destroying a publisher drops what reliable subscribers have not taken yet."""
+    from rclpy.duration import Duration
+
+    deadline = time.monotonic() + timeout_s
+    for publisher in publishers:
+        publisher.wait_for_all_acked(Duration(seconds=max(0.0, deadline - time.monotonic())))
 
 
 def _play_once(reader, publishers: dict, rate: float) -> int:

@@ -94,19 +94,20 @@ def test_node_commands_and_watchdog(ros, checkpoint):
 def test_play_republishes_a_bag_on_its_topics(ros, bag):
     received = []
     ros.create_subscription(Twist, 'cmd_vel', received.append, QoSProfile(depth=200))
+    ros.create_subscription(String, 'intention/dlm', lambda _: None, QoSProfile(depth=200))
     env = {**os.environ}
     player = subprocess.Popen([sys.executable, '-m', 'intentionnet_bringup.cli', 'play', str(bag), '--rate', '4',
-                               '--delay', '3', '--topics', 'cmd_vel', 'intention/dlm'], env=env,
+                               '--delay', '30', '--topics', 'cmd_vel', 'intention/dlm'], env=env,
                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     spin = lambda: rclpy.spin_once(ros, timeout_sec=0.05)  # noqa: E731
     try:
-        wait_for(lambda: player.poll() is not None, 60.0, 'play to finish', spin)
+        wait_for(lambda: player.poll() is not None, 120.0, 'play to finish', spin)
     finally:
         if player.poll() is None:
             player.kill()
         output = player.communicate()[0]
     assert player.returncode == 0, output
     assert 'published 270 messages' in output  # 135 commands and 135 intentions
-    # spin_once takes one message: a test process that fell behind still holds commands in its queue
-    wait_for(lambda: len(received) > 100, 30.0, 'more than 100 of the 135 commands', spin)
+    # play starts once both topics are matched and exits once its messages are acknowledged: none is lost
+    wait_for(lambda: len(received) == 135, 30.0, 'all 135 commands', spin)
     assert {round(m.linear.x, 3) for m in received} <= {0.6, 0.3}

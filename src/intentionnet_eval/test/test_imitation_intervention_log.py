@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import pytest
 
 from intentionnet_eval.imitation import runner
@@ -22,6 +24,14 @@ class StraightAhead:
     def step(self, images, word: str) -> tuple[float, float]:
         """Full speed ahead, whatever the word."""
         return 0.8, 0.0
+
+
+class Circling(StraightAhead):
+    """Walks small circles: it keeps moving (never stuck) but gets no closer to the goal."""
+
+    def step(self, images, word: str) -> tuple[float, float]:
+        """Slow and turning."""
+        return 0.3, 0.8
 
 
 def short_route_on(world_spec: str, driver: str, patches: tuple[tuple[object, str, object], ...]) -> dict:
@@ -55,6 +65,14 @@ def test_on_open_ground_straying_off_the_path_is_the_intervention():
     causes = {e['cause'] for e in park['interventions_log']}
     assert park['interventions'] > 0 and 'off_path' in causes
     assert all(e['off_route_m'] > 2.0 for e in park['interventions_log'] if e['cause'] == 'off_path')
+
+
+def test_moving_without_getting_closer_is_the_lost_intervention():
+    circles = short_route_on('halls:1@3', 'policy', ((runner, '_policy', lambda job: Circling()),))
+    lost = [e for e in circles['interventions_log'] if e['cause'] == 'lost']
+    assert lost and not circles['success']
+    times = [0.0] + [e['t'] for e in lost]
+    assert all(later - earlier >= 30.0 for earlier, later in itertools.pairwise(times))  # lost_time_s apart
 
 
 def test_each_intervention_has_an_entry_saying_why(result):

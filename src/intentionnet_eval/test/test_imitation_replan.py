@@ -56,7 +56,8 @@ def drive_detour(setting, replan: bool):
     """The episode of the sampled route while Detour drives."""
     config, world, sampler, route, detour, sim = setting
     settings = dataclasses.replace(EpisodeSettings.from_config(config['episode'], config['expert'], config['dart']),
-                                   driver='policy', replan=replan, stuck_time_s=1e6)
+                                   driver='policy', replan=replan, stuck_time_s=1e6,
+                                   lost_time_s=0.0)
     episode = Episode(world, sim, sampler, settings, PlannerConfig(), np.random.default_rng(0))
     return episode.run(route, policy=Detour(sim, detour, sampler.clearance_at))
 

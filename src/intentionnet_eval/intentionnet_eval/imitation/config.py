@@ -18,6 +18,9 @@ EPISODE_DEFAULTS: dict[str, Any] = {
     'stop_hold_s': 1.5,
     'goal_radius_m': 1.0,
     'stuck_time_s': 5.0,
+    'lost_time_s': 30.0,                # as the demo's operator (config/demo.yaml): no 2 m closer in 30 s is lost
+    'lost_progress_m': 2.0,
+    'lost_resume_ahead_m': 5.0,
     'off_path_m': 2.0,
     'replan': True,
     'replan_interval_s': 2.0,

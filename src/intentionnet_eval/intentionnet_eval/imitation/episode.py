@@ -42,6 +42,9 @@ class EpisodeSettings:
     stop_hold_s: float = 1.5           # recorded standing still with `stop` at the goal
     goal_radius_m: float = 1.0
     stuck_time_s: float = 5.0
+    lost_time_s: float = 30.0          # moving this long without lost_progress_m gained on the distance left is an
+    lost_progress_m: float = 2.0       # intervention (0: never), as the demo's operator; the robot is then led
+    lost_resume_ahead_m: float = 5.0   # this far on along the route it follows
     off_path_m: float = 2.0            # open ground: this far from the route is an intervention
     replan: bool = True                # off the route (the tracker's rule), plan again from the believed pose,
     replan_interval_s: float = 2.0     # at most this often, as the planner node does, back onto the route
@@ -138,7 +141,7 @@ class Episode:
 
     def run(self, route: RoutePlan, policy=None, recorder=None) -> EpisodeResult:
         """Drive the route once; the recorder (if any) gets the expert's label for every frame."""
-        from intentionnet_eval.intervention import InterventionMonitor, InterventionPolicy, RouteProgress
+        from intentionnet_eval.intervention import InterventionMonitor, InterventionPolicy, ProgressWatch, RouteProgress
         from intentionnet_planner.intentions.tracker import IntentionTracker
 
         s = self.settings
@@ -155,7 +158,10 @@ class Episode:
         expert = ExpertDriver(route.polyline, self.sampler.clearance_at, s.expert, people_at=self._people_at,
                               body_m=(robot['length_m'], robot['width_m']))
         noise = DartNoise(s.dart, self.rng, s.dart_scale if s.driver == 'expert' else 0.0)
-        monitor = InterventionMonitor(route.polyline, InterventionPolicy(stuck_time_s=s.stuck_time_s))
+        rule = InterventionPolicy(stuck_time_s=s.stuck_time_s, lost_time_s=s.lost_time_s,
+                                  lost_progress_m=s.lost_progress_m, lost_resume_ahead_m=s.lost_resume_ahead_m)
+        monitor = InterventionMonitor(route.polyline, rule)
+        watch = ProgressWatch(rule)
         start = Pose2D(float(route.polyline[0, 0]), float(route.polyline[0, 1]), _heading(route.polyline, 0))
         start = self._free_pose(layer, start)   # a narrow floor-plan corridor may not fit the body along the route
         self.sim.reset(layer, start)
@@ -213,12 +219,14 @@ class Episode:
             log.collisions += int(info.collision)
             strayed = self.world.walkways is not None and _off_route_m(info.pose, expert) > s.off_path_m
             # At the goal the stop hold only records: nothing is left for an operator to do, so nothing counts.
-            reset_pose = None if at_goal else monitor.update(info.time, info.pose, info.collision or strayed)
+            lost = not at_goal and watch.update(info.time, expert.length_m - expert.progress_m)
+            reset_pose = None if at_goal else monitor.update(info.time, info.pose, info.collision or strayed, lost)
             if reset_pose is not None:
-                log.events.append(self._event(info, word, executed, expert, strayed))
+                watch.restart()
+                log.events.append(self._event(info, word, executed, expert, strayed, lost))
                 # Back onto the route just ahead of the progress made (the monitor's global nearest point
                 # could jump to a later stretch that passes close by, skipping part of the route).
-                resume_s = expert.progress_m + monitor.policy.resume_ahead_m
+                resume_s = expert.progress_m + (rule.lost_resume_ahead_m if lost else rule.resume_ahead_m)
                 reset_pose = self._free_pose(layer, expert.route_pose(resume_s))
                 self.sim.teleport(layer, reset_pose)
                 expert.reset(resume_s)
@@ -231,12 +239,13 @@ class Episode:
                           reached=stop_left < s.stop_hold_s)
 
     def _event(self, info, word: str, executed: tuple[float, float], expert: ExpertDriver,
-               strayed: bool) -> dict[str, Any]:
-        """Why the operator stepped in (a contact, straying off the path, being stuck), and what the robot was told
-        and doing."""
+               strayed: bool, lost: bool) -> dict[str, Any]:
+        """Why the operator stepped in (a contact, straying off the path, getting no closer, being stuck), and what
+        the robot was told and doing."""
         on_route = expert.route_pose(expert.progress_m)
         route_point = np.array([[on_route.x, on_route.y]])
-        cause = (info.contact or 'wall') if info.collision else 'off_path' if strayed else 'stuck'
+        cause = ((info.contact or 'wall') if info.collision else 'off_path' if strayed else 'lost' if lost
+                 else 'stuck')
         obstacle = self.sim.world.obstacles.get(cause)
         return {'t': round(info.time, 1), 'x': round(info.pose.x, 2), 'y': round(info.pose.y, 2),
                 'cause': cause, 'kind': obstacle.kind if obstacle else cause, 'word': word,

@@ -6,15 +6,13 @@ from pathlib import Path
 
 import pytest
 import yaml
-from diagnostic_msgs.msg import DiagnosticArray
 from rosbags.highlevel import AnyReader
 
 from intentionnet_bringup.drive import Goal, send_goal
 from intentionnet_bringup.profile import load_profile
 from intentionnet_bringup.session import StackSession
 from intentionnet_bringup.stack_monitor import StackMonitor
-from intentionnet_common.status import status_values
-from intentionnet_common.testing import wait_for
+from intentionnet_common.testing import RecorderCounts, wait_for
 from intentionnet_eval.intervention import InterventionPolicy
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -40,16 +38,14 @@ def test_stack_plans_records_and_stops_in_order(profile_without_controller, tmp_
                  'planner': {'site': str(SITE)}, 'recorder': {'output': str(run_dir / 'bag')}}
     with StackSession(profile_without_controller, run_dir, overrides) as session:
         monitor = StackMonitor(session.node, InterventionPolicy(), intervene=False)
-        recorder_counts: dict[str, str] = {}
-        session.node.create_subscription(DiagnosticArray, 'recorder/status',
-                                         lambda msg: recorder_counts.update(status_values(msg)), 10)
+        recorder = RecorderCounts(session.node)
         send_goal(session, Goal('lab_l2', 29.3, 33.0, 2.0))
         wait_for(lambda: monitor.log.planned and monitor.progress.distance_left_m is not None
                  and monitor.log.estimate and monitor.log.truth, 60.0, 'a plan, a pose estimate and ground truth',
                  poll=session.spin_once)
         wait_for(lambda: monitor.progress.mode == 'odometry', 10.0, 'odometry mode indoors', poll=session.spin_once)
         # The recorder subscribes to each topic once it is discovered: on a loaded machine the planner's come late.
-        wait_for(lambda: all(int(recorder_counts.get(f'count {t}', 0)) > 0 for t in RECORDED), 60.0,
+        wait_for(lambda: all(recorder.written(t) > 0 for t in RECORDED), 60.0,
                  f'the recorder to report messages on {RECORDED}', poll=session.spin_once)
         pids = [n.process.pid for n in session.orchestrator.nodes]
         assert session.healthy()

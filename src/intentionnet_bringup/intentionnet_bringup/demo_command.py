@@ -112,8 +112,7 @@ def run_stack(root: Path, profile_path: Path, site_path: Path, start_text: str |
     if route:
         print(f'route: {route.length_m:.0f} m through {" -> ".join(_layers(route))}; {len(route.intentions)} '
               f'intentions; controller {controller}; timeout {sim_timeout:.0f} s simulated', file=info)
-    policy = InterventionPolicy(**{key: config[key] for key in ('stuck_time_s', 'lost_time_s', 'lost_progress_m',
-                                                                'lost_resume_ahead_m')})
+    policy = InterventionPolicy.from_mapping(config)
     try:
         with StackSession(profile, run_dir, overrides) as session:
             monitor = StackMonitor(session.node, policy, intervene=simulated)

@@ -2,12 +2,10 @@ import sys
 from pathlib import Path
 
 import rclpy
-from diagnostic_msgs.msg import DiagnosticArray
 from rosbags.highlevel import AnyReader
 from std_msgs.msg import String
 
-from intentionnet_common.status import status_values
-from intentionnet_common.testing import node_processes, wait_for
+from intentionnet_common.testing import RecorderCounts, node_processes, wait_for
 
 RECORDER = Path(__file__).resolve().parents[1] / 'intentionnet_bringup' / 'recorder_node.py'
 
@@ -18,8 +16,7 @@ def test_recorder_writes_a_readable_mcap_bag_of_the_configured_topics(tmp_path):
     node = rclpy.create_node('recorder_test_talker')
     publisher = node.create_publisher(String, 'intention/dlm', 10)
     ignored = node.create_publisher(String, 'not_recorded', 10)
-    counts: dict[str, str] = {}
-    node.create_subscription(DiagnosticArray, 'bag_recorder/status', lambda m: counts.update(status_values(m)), 10)
+    recorded = RecorderCounts(node, 'bag_recorder/status')
     command = [sys.executable, str(RECORDER), '--ros-args', '-p', f'output:={bag}',
                '-p', 'topics:=[intention/dlm, cmd_vel]', '-p', 'discovery_period_s:=0.1']
     try:
@@ -31,7 +28,7 @@ def test_recorder_writes_a_readable_mcap_bag_of_the_configured_topics(tmp_path):
                 ignored.publish(String(data='x'))
                 rclpy.spin_once(node, timeout_sec=0.05)
             # SIGINT drops what the recorder has not taken yet: stop only once it reports all four written.
-            wait_for(lambda: recorder.process.poll() is not None or int(counts.get('count /intention/dlm', 0)) >= 4,
+            wait_for(lambda: recorder.process.poll() is not None or recorded.written('/intention/dlm') >= 4,
                      30.0, 'the recorder to write the 4 words', poll=lambda: rclpy.spin_once(node, timeout_sec=0.05))
             assert recorder.process.poll() is None, 'the recorder died while recording'
             assert recorder.stop() == 0

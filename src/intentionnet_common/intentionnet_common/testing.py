@@ -47,6 +47,24 @@ def wait_for(condition: Callable[[], bool], timeout: float, what: str, poll: Cal
             time.sleep(0.02)
 
 
+class RecorderCounts:
+    """The messages a recorder node reports written per topic (its DiagnosticArray status): a bag holds only what
+    the recorder took, so a test waits on these before it stops the recorder."""
+
+    def __init__(self, node, status_topic: str = 'recorder/status'):
+        from diagnostic_msgs.msg import DiagnosticArray
+
+        from intentionnet_common.status import status_values
+
+        self._values: dict[str, str] = {}
+        node.create_subscription(DiagnosticArray, status_topic, lambda msg: self._values.update(status_values(msg)),
+                                 10)
+
+    def written(self, topic: str) -> int:
+        """Messages of a topic (absolute name, as the recorder reports it) written so far."""
+        return int(self._values.get(f'count {topic}', 0))
+
+
 class NodeProcess:
     """A node started as its own process, stopped with SIGINT, killed if it will not stop."""
 

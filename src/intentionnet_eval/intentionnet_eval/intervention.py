@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, fields
+from typing import Any
 
 import numpy as np
 
@@ -21,6 +23,15 @@ class InterventionPolicy:
     lost_time_s: float = 0.0          # 0: moving without getting closer to the goal is never an intervention
     lost_progress_m: float = 2.0
     lost_resume_ahead_m: float = 5.0
+
+    @classmethod
+    def from_mapping(cls, section: Mapping[str, Any]) -> InterventionPolicy:
+        """The rule's settings a config section names (the others keep their defaults)."""
+        return cls(**{f.name: section[f.name] for f in fields(cls) if f.name in section})
+
+    def resume_ahead(self, lost: bool) -> float:
+        """How far on along the route the robot is put back: past where it wandered when it was lost."""
+        return self.lost_resume_ahead_m if lost else self.resume_ahead_m
 
 
 class RouteProgress:
@@ -102,7 +113,7 @@ class InterventionMonitor:
             return None
         self.count += 1
         self._anchor = None
-        return self.reset_pose(here, self.policy.lost_resume_ahead_m if lost else self.policy.resume_ahead_m)
+        return self.reset_pose(here, self.policy.resume_ahead(lost))
 
     def reset_pose(self, here: np.ndarray, ahead_m: float | None = None) -> Pose2D:
         """The nearest point of the planned path (a little ahead of the progress made), facing along it."""

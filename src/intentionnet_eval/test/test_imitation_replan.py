@@ -13,7 +13,7 @@ from intentionnet_eval.imitation.episode import Episode, EpisodeSettings, make_s
 from intentionnet_eval.imitation.expert import ExpertDriver
 from intentionnet_eval.imitation.routes import RouteSampler, polyline_length
 from intentionnet_eval.imitation.worlds import load_world, parse_world_spec
-from intentionnet_eval.intervention import RouteProgress
+from intentionnet_eval.intervention import InterventionPolicy, RouteProgress
 from intentionnet_planner.search.config import PlannerConfig
 
 
@@ -56,8 +56,8 @@ def drive_detour(setting, replan: bool):
     """The episode of the sampled route while Detour drives."""
     config, world, sampler, route, detour, sim = setting
     settings = dataclasses.replace(EpisodeSettings.from_config(config['episode'], config['expert'], config['dart']),
-                                   driver='policy', replan=replan, stuck_time_s=1e6,
-                                   lost_time_s=0.0)
+                                   driver='policy', replan=replan,
+                                   intervention=InterventionPolicy(stuck_time_s=1e6, lost_time_s=0.0))
     episode = Episode(world, sim, sampler, settings, PlannerConfig(), np.random.default_rng(0))
     return episode.run(route, policy=Detour(sim, detour, sampler.clearance_at))
 

@@ -82,3 +82,12 @@ def test_a_lost_robot_is_led_further_along_the_path():
     assert monitor.update(0.0, Pose2D(10.0, 3.0, 2.0), collided=False) is None
     reset = monitor.update(0.1, Pose2D(10.2, 3.0, 2.2), collided=False, lost=True)
     assert (reset.x, reset.y, reset.yaw) == pytest.approx((15.2, 0.0, 0.0))
+
+
+def test_an_episode_section_and_its_overrides_set_the_intervention_rule():
+    from intentionnet_eval.imitation.config import EPISODE_DEFAULTS
+    from intentionnet_eval.imitation.episode import EpisodeSettings
+
+    settings = EpisodeSettings.from_config({**EPISODE_DEFAULTS, 'lost_time_s': 12.0}, {}, {}, stuck_time_s=3.0)
+    assert settings.intervention == InterventionPolicy(stuck_time_s=3.0, lost_time_s=12.0)
+    assert (settings.intervention.resume_ahead(lost=True), settings.intervention.resume_ahead(lost=False)) == (5.0, 0.5)

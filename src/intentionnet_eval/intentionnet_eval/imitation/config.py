@@ -9,6 +9,9 @@ from typing import Any
 
 from intentionnet_common.config import ConfigError, load_yaml, merge_config
 from intentionnet_eval.imitation.expert import DartConfig, ExpertConfig
+from intentionnet_eval.intervention import InterventionPolicy
+
+_RULE = InterventionPolicy()
 
 EPISODE_DEFAULTS: dict[str, Any] = {
     'dart_scale': 1.0,
@@ -17,10 +20,10 @@ EPISODE_DEFAULTS: dict[str, Any] = {
     'time_slack_s': 30.0,
     'stop_hold_s': 1.5,
     'goal_radius_m': 1.0,
-    'stuck_time_s': 5.0,
+    'stuck_time_s': _RULE.stuck_time_s,
     'lost_time_s': 30.0,                # as the demo's operator (config/demo.yaml): no 2 m closer in 30 s is lost
-    'lost_progress_m': 2.0,
-    'lost_resume_ahead_m': 5.0,
+    'lost_progress_m': _RULE.lost_progress_m,
+    'lost_resume_ahead_m': _RULE.lost_resume_ahead_m,
     'off_path_m': 2.0,
     'replan': True,
     'replan_interval_s': 2.0,

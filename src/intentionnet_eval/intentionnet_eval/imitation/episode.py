@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
@@ -21,11 +21,13 @@ from intentionnet_common.geometry import Pose2D
 from intentionnet_eval.imitation.expert import DartConfig, DartNoise, ExpertConfig, ExpertDriver
 from intentionnet_eval.imitation.routes import RoutePlan, RouteSampler
 from intentionnet_eval.imitation.worlds import World
+from intentionnet_eval.intervention import InterventionPolicy
 from intentionnet_eval.suites.drivers import BaselineDriver, Observation, scan_of
 
 DRIVERS = ('expert', 'policy', 'mixture', 'baseline')
 TELEPORT_GAP_S = 1.0       # recorded time skips this much at an intervention, so datasets split there
 FINISH_WINDOW_M = 3.0      # the goal counts only once the route is driven to within this of its end
+_INTERVENTION_KEYS = {f.name for f in fields(InterventionPolicy)}
 
 
 @dataclass
@@ -41,10 +43,6 @@ class EpisodeSettings:
     time_slack_s: float = 30.0
     stop_hold_s: float = 1.5           # recorded standing still with `stop` at the goal
     goal_radius_m: float = 1.0
-    stuck_time_s: float = 5.0
-    lost_time_s: float = 30.0          # moving this long without lost_progress_m gained on the distance left is an
-    lost_progress_m: float = 2.0       # intervention (0: never), as the demo's operator; the robot is then led
-    lost_resume_ahead_m: float = 5.0   # this far on along the route it follows
     off_path_m: float = 2.0            # open ground: this far from the route is an intervention
     replan: bool = True                # off the route (the tracker's rule), plan again from the believed pose,
     replan_interval_s: float = 2.0     # at most this often, as the planner node does, back onto the route
@@ -52,15 +50,19 @@ class EpisodeSettings:
     record_lpe: bool = False
     lpe_size_px: int = 64
     lpe_width_m: float = 20.0
-    expert: ExpertConfig = field(default_factory=ExpertConfig)
+    intervention: InterventionPolicy = field(default_factory=InterventionPolicy)   # stuck, and lost as the demo's
+    expert: ExpertConfig = field(default_factory=ExpertConfig)                     # operator (episode section)
     dart: DartConfig = field(default_factory=DartConfig)
 
     @classmethod
     def from_config(cls, episode: dict[str, Any], expert: dict[str, Any], dart: dict[str, Any],
                     **overrides: Any) -> EpisodeSettings:
-        """From the checked config sections, with per-call overrides (driver, shares)."""
+        """From the checked config sections, with per-call overrides (driver, shares); the section's intervention
+        keys (stuck_time_s, lost_*) make the intervention rule."""
         values = {**episode, **overrides}
-        return cls(**values, expert=ExpertConfig(**expert), dart=DartConfig(**dart))
+        rule = InterventionPolicy.from_mapping(values)
+        return cls(**{k: v for k, v in values.items() if k not in _INTERVENTION_KEYS}, intervention=rule,
+                   expert=ExpertConfig(**expert), dart=DartConfig(**dart))
 
 
 @dataclass
@@ -141,7 +143,7 @@ class Episode:
 
     def run(self, route: RoutePlan, policy=None, recorder=None) -> EpisodeResult:
         """Drive the route once; the recorder (if any) gets the expert's label for every frame."""
-        from intentionnet_eval.intervention import InterventionMonitor, InterventionPolicy, ProgressWatch, RouteProgress
+        from intentionnet_eval.intervention import InterventionMonitor, ProgressWatch, RouteProgress
         from intentionnet_planner.intentions.tracker import IntentionTracker
 
         s = self.settings
@@ -158,10 +160,8 @@ class Episode:
         expert = ExpertDriver(route.polyline, self.sampler.clearance_at, s.expert, people_at=self._people_at,
                               body_m=(robot['length_m'], robot['width_m']))
         noise = DartNoise(s.dart, self.rng, s.dart_scale if s.driver == 'expert' else 0.0)
-        rule = InterventionPolicy(stuck_time_s=s.stuck_time_s, lost_time_s=s.lost_time_s,
-                                  lost_progress_m=s.lost_progress_m, lost_resume_ahead_m=s.lost_resume_ahead_m)
-        monitor = InterventionMonitor(route.polyline, rule)
-        watch = ProgressWatch(rule)
+        monitor = InterventionMonitor(route.polyline, s.intervention)
+        watch = ProgressWatch(s.intervention)
         start = Pose2D(float(route.polyline[0, 0]), float(route.polyline[0, 1]), _heading(route.polyline, 0))
         start = self._free_pose(layer, start)   # a narrow floor-plan corridor may not fit the body along the route
         self.sim.reset(layer, start)
@@ -226,7 +226,7 @@ class Episode:
                 log.events.append(self._event(info, word, executed, expert, strayed, lost))
                 # Back onto the route just ahead of the progress made (the monitor's global nearest point
                 # could jump to a later stretch that passes close by, skipping part of the route).
-                resume_s = expert.progress_m + (rule.lost_resume_ahead_m if lost else rule.resume_ahead_m)
+                resume_s = expert.progress_m + s.intervention.resume_ahead(lost)
                 reset_pose = self._free_pose(layer, expert.route_pose(resume_s))
                 self.sim.teleport(layer, reset_pose)
                 expert.reset(resume_s)

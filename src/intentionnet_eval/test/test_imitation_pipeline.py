@@ -268,3 +268,21 @@ def test_an_evaluation_stops_on_a_failing_episode_rather_than_report_without_it(
     with pytest.raises(EpisodeError, match=r'evaluate expert: episode 1 on floorplan-broken_plan \(seed 5\) failed'):
         evaluate({'expert': None}, parse_world_spec(f'corridors:1@11,{broken}'), 1, config[1], seed=5, workers=1,
                  localisation='truth', progress=False)
+
+
+def test_dagger_goes_on_from_a_released_checkpoint_with_a_new_run_from_its_weights(demonstrations, config, tmp_path):
+    from intentionnet_eval.imitation.release import release_checkpoint
+
+    out, _ = demonstrations
+    plan = tiny_plan(rounds=0, eval_worlds=parse_world_spec('corridors:1@9'))
+    bags = sorted(p for p in out.iterdir() if (p / 'metadata.yaml').is_file())
+    first = run_dagger(config[1], plan, bags, tmp_path / 'first', None, progress=False)
+    released = tmp_path / 'models' / 'decision_sim.pt'   # weights only, no run folder beside it
+    released.parent.mkdir()
+    release_checkpoint(Path(first['rounds'][0]['checkpoint']), released)
+    later = run_dagger(config[1], {**plan, 'rounds': 1, 'first_round': 1, 'learning_rate': 3e-5}, bags,
+                       tmp_path / 'later', released, progress=False)
+    trained = torch.load(tmp_path / 'later' / 'round_2' / 'train' / 'last.pt', weights_only=True)
+    assert trained['initialised_from']['path'] == str(released)
+    assert later['rounds'][1]['training']['epochs_done'] == 1   # its own epochs, counted from its start
+    assert all(group['lr'] == pytest.approx(3e-5) for group in trained['optimizer']['param_groups'])

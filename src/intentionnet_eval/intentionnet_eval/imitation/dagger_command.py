@@ -38,7 +38,9 @@ def register(subparsers) -> None:
                         help='demonstration bags (folders of episode bags from `intentionnet generate`, or bags)')
     parser.add_argument('--out', type=Path, required=True, help='run folder (rounds, datasets, checkpoints, log)')
     parser.add_argument('--checkpoint', type=Path, default=None,
-                        help='start from this checkpoint instead of training round 0 (a run folder last.pt)')
+                        help='start from this checkpoint instead of training round 0: a run folder\'s last.pt goes on '
+                             'with its optimiser, a released one (models/decision_sim.pt) starts '
+                             'a new run from its weights')
     parser.add_argument('--first-round', type=int, default=0, metavar='K',
                         help='number of the first round, to go on with an earlier run: round K only evaluates '
                              '--checkpoint (or reuses its run\'s evaluation of it), and later rounds use their own '
@@ -233,6 +235,7 @@ def round_worlds(sources: list[WorldSource], round_index: int) -> list[WorldSour
 def retrain(config: dict[str, Any], plan: dict[str, Any], bags: list[Path], folder: Path,
             previous: Path | None, progress: bool) -> tuple[Path, dict[str, Any]]:
     """Rebuild the aggregated dataset and train (continuing from the previous round's weights when given)."""
+    from intentionnet_controller.checkpoint import read_checkpoint
     from intentionnet_controller.dataset import build_dataset
     from intentionnet_controller.training import train
 
@@ -241,22 +244,35 @@ def retrain(config: dict[str, Any], plan: dict[str, Any], bags: list[Path], fold
     summary = build_dataset([str(b) for b in bags], dataset, controller, force=True, progress=progress)
     run_dir = folder / 'train'
     epochs = plan['epochs'] or controller.get('training', {}).get('epochs', 30)
+    more = plan['epochs_per_round'] or max(1, epochs // 2)
+    state = None if previous is None else training_state(previous)
     if previous is None:
         result = train(controller, dataset, run_dir, epochs=epochs, max_minutes=plan['max_minutes'],
                        progress=progress)
+    elif state is None:   # a released checkpoint (weights only): a new run from its weights, fresh optimiser
+        result = train(controller, dataset, run_dir, epochs=more, max_minutes=plan['max_minutes'],
+                       init_from=previous, learning_rate=plan['learning_rate'], progress=progress)
     else:
-        import torch
-
         run_dir.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(previous.parent / 'last.pt' if previous.name != 'last.pt' else previous, run_dir / 'last.pt')
-        done = int(torch.load(run_dir / 'last.pt', weights_only=True, map_location='cpu')['epoch'])
-        more = plan['epochs_per_round'] or max(1, epochs // 2)
+        shutil.copyfile(state, run_dir / 'last.pt')
+        done = int(read_checkpoint(state)['epoch'])
         result = train(None, dataset, run_dir, epochs=done + more, max_minutes=plan['max_minutes'], resume=True,
                        learning_rate=plan['learning_rate'], progress=progress)
     shutil.rmtree(dataset, ignore_errors=True)   # rebuilt from the bags next round; frees the disk
     training = {k: result[k] for k in ('epochs_done', 'seconds', 'frames_per_s', 'best_val_loss')}
     training.update(frames=summary['frames'], hours=summary['hours'], intentions=summary['intentions'])
     return run_dir / 'last.pt', training
+
+
+def training_state(checkpoint: Path) -> Path | None:
+    """The run's last.pt (weights, optimiser, schedule) that a round trained from `checkpoint` resumes; None for a
+    released checkpoint, which holds weights only (models/decision_sim.pt)."""
+    from intentionnet_controller.checkpoint import read_checkpoint
+
+    state = checkpoint if checkpoint.name == 'last.pt' else checkpoint.parent / 'last.pt'
+    if not state.is_file():
+        return None
+    return state if 'optimizer' in read_checkpoint(state) else None
 
 
 def describe(log: dict[str, Any]) -> str:

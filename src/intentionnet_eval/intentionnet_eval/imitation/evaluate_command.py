@@ -24,8 +24,9 @@ def register(subparsers) -> None:
         'evaluate-policy', help='closed-loop evaluation of learned controllers and the expert in simulation',
         description='Drive held-out routes (100-300 m, 3+ turns; shorter on the real floor plans) with each '
                     'checkpoint through load_policy, intentions from the planner\'s tracker on drifting odometry, '
-                    'and with the expert on the same routes. A collision or 5 s stuck is an intervention: the '
-                    'robot is put back on the route. Reports success rate, interventions per 100 m, collisions '
+                    'and with the expert on the same routes. A collision, 5 s stuck or 30 s without getting 2 m '
+                    'closer to the goal (lost; config episode section) is an intervention: the robot is put back '
+                    'on the route. Reports success rate, interventions per 100 m, collisions '
                     'and mean jerk, with 95 % intervals (Wilson for success, a bootstrap over routes for the '
                     'rate), and every later checkpoint against the first route by route (paired bootstrap): '
                     'a dozen routes rarely tell two checkpoints apart.')

@@ -32,7 +32,7 @@ class Outcome:
 
 
 def send_goal(session: StackSession, goal: Goal, timeout_s: float = 30.0) -> None:
-    """Publish the goal once the planner listens; repeat until the planner answers with a path."""
+    """Publish the goal once, as soon as the planner subscribes: the topic is reliable, so one message arrives."""
     from geometry_msgs.msg import PoseStamped
     publisher = session.node.create_publisher(PoseStamped, 'goal', 10)
     msg = PoseStamped()

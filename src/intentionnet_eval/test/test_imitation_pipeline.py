@@ -280,9 +280,10 @@ def test_dagger_goes_on_from_a_released_checkpoint_with_a_new_run_from_its_weigh
     released = tmp_path / 'models' / 'decision_sim.pt'   # weights only, no run folder beside it
     released.parent.mkdir()
     release_checkpoint(Path(first['rounds'][0]['checkpoint']), released)
-    later = run_dagger(config[1], {**plan, 'rounds': 1, 'first_round': 1, 'learning_rate': 3e-5}, bags,
-                       tmp_path / 'later', released, progress=False)
+    later = run_dagger(config[1], {**plan, 'rounds': 1, 'first_round': 1, 'learning_rate': 3e-5, 'ema_decay': 0.9},
+                       bags, tmp_path / 'later', released, progress=False)
     trained = torch.load(tmp_path / 'later' / 'round_2' / 'train' / 'last.pt', weights_only=True)
     assert trained['initialised_from']['path'] == str(released)
+    assert trained['training_config']['ema_decay'] == 0.9 and 'training_state_dict' in trained   # the average
     assert later['rounds'][1]['training']['epochs_done'] == 1   # its own epochs, counted from its start
     assert all(group['lr'] == pytest.approx(3e-5) for group in trained['optimizer']['param_groups'])

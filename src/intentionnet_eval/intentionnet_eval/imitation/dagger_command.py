@@ -62,6 +62,9 @@ def register(subparsers) -> None:
     parser.add_argument('--learning-rate', type=float, default=None,
                         help='rounds that go on from earlier weights train at this rate (default: the saved '
                              'schedule\'s)')
+    parser.add_argument('--ema-decay', type=float, default=None,
+                        help='rounds that go on from earlier weights save the moving average of the weights (this '
+                             'decay per update, e.g. 0.998) as the policy (default: as the run they go on from)')
     add_common_arguments(parser)
     parser.set_defaults(func=run)
 
@@ -85,13 +88,15 @@ def run(args) -> int:
             'eval_worlds': parse_world_spec(args.eval_worlds or dagger['eval_worlds']),
             'eval_episodes': args.eval_episodes_per_world or dagger['eval_episodes_per_world'],
             'epochs': args.epochs, 'epochs_per_round': args.epochs_per_round, 'max_minutes': args.max_minutes,
-            'learning_rate': args.learning_rate,
+            'learning_rate': args.learning_rate, 'ema_decay': args.ema_decay,
             'seed': config['generate']['seed'] if args.seed is None else args.seed,
             'workers': args.workers or config['generate']['workers'],
         }
         bags = demonstration_bags(args.data)
         if args.learning_rate is not None and args.learning_rate <= 0:
             raise DaggerError(f'--learning-rate must be positive, got {args.learning_rate}')
+        if args.ema_decay is not None and not 0.0 <= args.ema_decay < 1.0:
+            raise DaggerError(f'--ema-decay must be in [0, 1), got {args.ema_decay}')
         if args.first_round < 0 or (args.first_round and args.checkpoint is None):
             raise DaggerError('--first-round K needs K >= 0, and K > 0 needs the --checkpoint of round K')
         plan['first_round'] = args.first_round
@@ -251,13 +256,14 @@ def retrain(config: dict[str, Any], plan: dict[str, Any], bags: list[Path], fold
                        progress=progress)
     elif state is None:   # a released checkpoint (weights only): a new run from its weights, fresh optimiser
         result = train(controller, dataset, run_dir, epochs=more, max_minutes=plan['max_minutes'],
-                       init_from=previous, learning_rate=plan['learning_rate'], progress=progress)
+                       init_from=previous, learning_rate=plan['learning_rate'], ema_decay=plan.get('ema_decay'),
+                       progress=progress)
     else:
         run_dir.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(state, run_dir / 'last.pt')
         done = int(read_checkpoint(state)['epoch'])
         result = train(None, dataset, run_dir, epochs=done + more, max_minutes=plan['max_minutes'], resume=True,
-                       learning_rate=plan['learning_rate'], progress=progress)
+                       learning_rate=plan['learning_rate'], ema_decay=plan.get('ema_decay'), progress=progress)
     shutil.rmtree(dataset, ignore_errors=True)   # rebuilt from the bags next round; frees the disk
     training = {k: result[k] for k in ('epochs_done', 'seconds', 'frames_per_s', 'best_val_loss')}
     training.update(frames=summary['frames'], hours=summary['hours'], intentions=summary['intentions'])

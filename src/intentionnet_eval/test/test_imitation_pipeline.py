@@ -110,6 +110,14 @@ def test_generate_command_line_rejects_a_bad_world_spec(tmp_path):
     assert not (tmp_path / 'x').exists()
 
 
+def test_dagger_command_line_rejects_a_bad_moving_average_before_reading_anything(tmp_path):
+    result = subprocess.run([sys.executable, '-m', 'intentionnet_bringup.cli', 'dagger', '--data',
+                             str(tmp_path / 'none'), '--out', str(tmp_path / 'run'), '--ema-decay', '1.5'],
+                            capture_output=True, text=True)
+    assert result.returncode == 2 and '--ema-decay must be in [0, 1), got 1.5' in result.stderr
+    assert not (tmp_path / 'run').exists()
+
+
 def tiny_plan(**changes) -> dict:
     """A DAgger plan of one-episode rounds and one-epoch training, in process."""
     return {'rounds': 1, 'episodes': 1, 'worlds': parse_world_spec('corridors:1@7'),

@@ -92,11 +92,11 @@ def run(args) -> int:
             'seed': config['generate']['seed'] if args.seed is None else args.seed,
             'workers': args.workers or config['generate']['workers'],
         }
-        bags = demonstration_bags(args.data)
         if args.learning_rate is not None and args.learning_rate <= 0:
             raise DaggerError(f'--learning-rate must be positive, got {args.learning_rate}')
         if args.ema_decay is not None and not 0.0 <= args.ema_decay < 1.0:
             raise DaggerError(f'--ema-decay must be in [0, 1), got {args.ema_decay}')
+        bags = demonstration_bags(args.data)
         if args.first_round < 0 or (args.first_round and args.checkpoint is None):
             raise DaggerError('--first-round K needs K >= 0, and K > 0 needs the --checkpoint of round K')
         plan['first_round'] = args.first_round

@@ -21,6 +21,14 @@ class CheckpointError(ValueError):
     """A checkpoint cannot be used; the message names the file and what is wrong."""
 
 
+TRAINING_ONLY_KEYS = ('optimizer', 'scheduler', 'training_state_dict')   # a run's last.pt has them, a release not
+
+
+def resumable(payload: dict[str, Any]) -> bool:
+    """Whether a checkpoint is a run's training state (optimiser and schedule), not a released model."""
+    return 'optimizer' in payload
+
+
 def checkpoint_dict(model: nn.Module, model_config: dict[str, Any], **extra: Any) -> dict[str, Any]:
     """Everything a policy needs, in types torch.load(weights_only=True) accepts."""
     return {

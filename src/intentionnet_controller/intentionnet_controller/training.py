@@ -23,7 +23,7 @@ from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
 from intentionnet_common.files import file_sha256
 
 from .augment import balanced_selection, colour_jitter, mirror, mirror_table, window_classes
-from .checkpoint import CheckpointError, checkpoint_dict, read_checkpoint, save_checkpoint
+from .checkpoint import CheckpointError, checkpoint_dict, read_checkpoint, resumable, save_checkpoint
 from .config import ConfigError, learning_rate, load_config, model_config_only
 from .dataset import Dataset, DatasetError, open_dataset
 from .models import build_model
@@ -343,7 +343,7 @@ class Trainer:
         """Continue a run from its last checkpoint (weights, optimiser, schedule, counters), optionally at a new
         learning rate (later milestones still scale it)."""
         payload = read_checkpoint(path)
-        if 'optimizer' not in payload:
+        if not resumable(payload):
             raise CheckpointError(f'{path}: has no optimiser state, cannot resume from it '
                                   '(a released checkpoint: start a new run from its weights with --init-from)')
         self._load_weights(path, payload)

@@ -122,7 +122,8 @@ def tiny_plan(**changes) -> dict:
     """A DAgger plan of one-episode rounds and one-epoch training, in process."""
     return {'rounds': 1, 'episodes': 1, 'worlds': parse_world_spec('corridors:1@7'),
             'eval_worlds': parse_world_spec('heldout:1'), 'eval_episodes': 1, 'epochs': 1,
-            'epochs_per_round': 1, 'max_minutes': None, 'learning_rate': None, 'seed': 0, 'workers': 1,
+            'epochs_per_round': 1, 'max_minutes': None, 'learning_rate': None, 'ema_decay': None, 'seed': 0,
+            'workers': 1,
             'fresh_worlds': True, **changes}
 
 

@@ -240,7 +240,6 @@ def round_worlds(sources: list[WorldSource], round_index: int) -> list[WorldSour
 def retrain(config: dict[str, Any], plan: dict[str, Any], bags: list[Path], folder: Path,
             previous: Path | None, progress: bool) -> tuple[Path, dict[str, Any]]:
     """Rebuild the aggregated dataset and train (continuing from the previous round's weights when given)."""
-    from intentionnet_controller.checkpoint import read_checkpoint
     from intentionnet_controller.dataset import build_dataset
     from intentionnet_controller.training import train
 
@@ -250,35 +249,33 @@ def retrain(config: dict[str, Any], plan: dict[str, Any], bags: list[Path], fold
     run_dir = folder / 'train'
     epochs = plan['epochs'] or controller.get('training', {}).get('epochs', 30)
     more = plan['epochs_per_round'] or max(1, epochs // 2)
-    state = None if previous is None else training_state(previous)
     if previous is None:
         result = train(controller, dataset, run_dir, epochs=epochs, max_minutes=plan['max_minutes'],
                        progress=progress)
-    elif state is None:   # a released checkpoint (weights only): a new run from its weights, fresh optimiser
+    elif (state := training_state(previous)) is None:   # a released checkpoint: a new run from its weights
         result = train(controller, dataset, run_dir, epochs=more, max_minutes=plan['max_minutes'],
-                       init_from=previous, learning_rate=plan['learning_rate'], ema_decay=plan.get('ema_decay'),
+                       init_from=previous, learning_rate=plan['learning_rate'], ema_decay=plan['ema_decay'],
                        progress=progress)
     else:
+        last, done = state
         run_dir.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(state, run_dir / 'last.pt')
-        done = int(read_checkpoint(state)['epoch'])
+        shutil.copyfile(last, run_dir / 'last.pt')
         result = train(None, dataset, run_dir, epochs=done + more, max_minutes=plan['max_minutes'], resume=True,
-                       learning_rate=plan['learning_rate'], ema_decay=plan.get('ema_decay'), progress=progress)
+                       learning_rate=plan['learning_rate'], ema_decay=plan['ema_decay'], progress=progress)
     shutil.rmtree(dataset, ignore_errors=True)   # rebuilt from the bags next round; frees the disk
     training = {k: result[k] for k in ('epochs_done', 'seconds', 'frames_per_s', 'best_val_loss')}
     training.update(frames=summary['frames'], hours=summary['hours'], intentions=summary['intentions'])
     return run_dir / 'last.pt', training
 
 
-def training_state(checkpoint: Path) -> Path | None:
-    """The run's last.pt (weights, optimiser, schedule) that a round trained from `checkpoint` resumes; None for a
-    released checkpoint, which holds weights only (models/decision_sim.pt)."""
-    from intentionnet_controller.checkpoint import read_checkpoint
+def training_state(checkpoint: Path) -> tuple[Path, int] | None:
+    """The run's last.pt (weights, optimiser, schedule) that a round trained from `checkpoint` resumes, and the
+    epochs it has done; None for a released checkpoint, which holds weights only (models/decision_sim.pt)."""
+    from intentionnet_controller.checkpoint import read_checkpoint, resumable
 
-    state = checkpoint if checkpoint.name == 'last.pt' else checkpoint.parent / 'last.pt'
-    if not state.is_file():
-        return None
-    return state if 'optimizer' in read_checkpoint(state) else None
+    last = checkpoint if checkpoint.name == 'last.pt' else checkpoint.parent / 'last.pt'
+    payload = read_checkpoint(last) if last.is_file() else {}
+    return (last, int(payload['epoch'])) if resumable(payload) else None
 
 
 def describe(log: dict[str, Any]) -> str:

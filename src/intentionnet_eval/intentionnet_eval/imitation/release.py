@@ -8,14 +8,12 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-TRAINING_ONLY_KEYS = ('optimizer', 'scheduler', 'training_state_dict')
-
 
 def release_checkpoint(source: Path, target: Path) -> str:
     """Write target without the training-only state; returns its SHA-256. The result still loads with load_policy."""
     from intentionnet_common.files import file_sha256
     from intentionnet_controller import load_policy
-    from intentionnet_controller.checkpoint import read_checkpoint, save_checkpoint
+    from intentionnet_controller.checkpoint import TRAINING_ONLY_KEYS, read_checkpoint, save_checkpoint
 
     payload = read_checkpoint(source)
     save_checkpoint(target, {k: v for k, v in payload.items() if k not in TRAINING_ONLY_KEYS})

@@ -27,7 +27,7 @@ controllers:
     params: [config/baselines.yaml]
     parameters: {method: dwa}
 real_time_factor: 1.0
-goal_tolerance_m: 2.0
+goal_tolerance_m: 2.0           # reached within this of the goal, in sight of it (as the evaluation)
 stuck_time_s: 5.0               # the paper's rule: stuck this long, or a collision, is an intervention
 lost_time_s: 30.0               # and, as an operator would, looping this long without 2 m of progress
 lost_progress_m: 2.0            # along the route (then the robot is led lost_resume_ahead_m on)

@@ -116,7 +116,7 @@ def run_stack(root: Path, profile_path: Path, site_path: Path, start_text: str |
     try:
         with StackSession(profile, run_dir, overrides) as session:
             monitor = StackMonitor(session.node, policy, intervene=simulated)
-            outcome = drive(session, monitor, Goal(goal.layer, goal.x, goal.y, config['goal_tolerance_m']),
+            outcome = drive(session, monitor, Goal(goal.layer, goal.x, goal.y, policy.goal_tolerance_m),
                             sim_timeout, use_truth=simulated, site=site)
     except (StackError, RuntimeError) as exc:
         print(f'\nintentionnet: the stack failed: {exc}\nlogs: {run_dir / "logs"}', file=sys.stderr)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 import sys
 import time
 from dataclasses import dataclass
@@ -11,6 +10,7 @@ from pathlib import Path
 
 from intentionnet_bringup.session import StackSession
 from intentionnet_bringup.stack_monitor import StackMonitor
+from intentionnet_eval.intervention import reached
 
 
 @dataclass(frozen=True)
@@ -77,17 +77,10 @@ def at_goal(monitor: StackMonitor, goal: Goal, use_truth: bool, site=None) -> bo
     if not samples:
         return False
     _, layer, x, y = samples[-1]
-    if layer != goal.layer or math.hypot(x - goal.x, y - goal.y) > goal.tolerance_m:
+    if layer != goal.layer:
         return False
-    local_maps = getattr(site, 'local_maps', {})
-    return layer not in local_maps or line_of_sight(local_maps[layer].grid, (x, y), (goal.x, goal.y))
-
-
-def line_of_sight(grid, start: tuple[float, float], end: tuple[float, float]) -> bool:
-    """Whether every cell on the segment is free on the floor plan (before inflation)."""
-    steps = max(2, int(math.hypot(end[0] - start[0], end[1] - start[1]) / (0.5 * grid.resolution)) + 1)
-    return all(grid.is_free(start[0] + (end[0] - start[0]) * k / (steps - 1),
-                            start[1] + (end[1] - start[1]) * k / (steps - 1)) for k in range(steps))
+    local_map = getattr(site, 'local_maps', {}).get(layer)
+    return reached((x, y), (goal.x, goal.y), goal.tolerance_m, local_map.grid if local_map else None)
 
 
 def write_results(run_dir: Path, site, monitor: StackMonitor, outcome: Outcome, extra: dict,

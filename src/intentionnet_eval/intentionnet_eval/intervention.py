@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from typing import Any
@@ -14,7 +15,8 @@ from intentionnet_common.geometry import Pose2D
 @dataclass(frozen=True)
 class InterventionPolicy:
     """The paper's rule: intervene on a collision, or after `stuck_time_s` without moving; optionally also when the
-    robot is lost (see ProgressWatch), and is then led `lost_resume_ahead_m` on."""
+    robot is lost (see ProgressWatch), and is then led `lost_resume_ahead_m` on. The goal counts as reached within
+    `goal_tolerance_m` of it (see `reached`), by the demo's operator and by the evaluation alike."""
 
     stuck_time_s: float = 5.0
     stuck_radius_m: float = 0.3
@@ -23,6 +25,7 @@ class InterventionPolicy:
     lost_time_s: float = 0.0          # 0: moving without getting closer to the goal is never an intervention
     lost_progress_m: float = 2.0
     lost_resume_ahead_m: float = 5.0
+    goal_tolerance_m: float = 2.0     # the planner says stop within 1 m of the goal by the believed pose (drifting)
 
     @classmethod
     def from_mapping(cls, section: Mapping[str, Any]) -> InterventionPolicy:
@@ -32,6 +35,14 @@ class InterventionPolicy:
     def resume_ahead(self, lost: bool) -> float:
         """How far on along the route the robot is put back: past where it wandered when it was lost."""
         return self.lost_resume_ahead_m if lost else self.resume_ahead_m
+
+
+def reached(here: tuple[float, float], goal: tuple[float, float], tolerance_m: float, grid=None) -> bool:
+    """Whether an operator would call the goal reached: within tolerance and, given the walls' grid (an
+    OccupancyMap), in sight of it: a room beside the goal's corridor is not the goal."""
+    if math.hypot(here[0] - goal[0], here[1] - goal[1]) > tolerance_m:
+        return False
+    return grid is None or grid.line_of_sight(here, goal)
 
 
 class RouteProgress:

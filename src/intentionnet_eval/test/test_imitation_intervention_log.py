@@ -34,10 +34,14 @@ class Circling(StraightAhead):
         return 0.3, 0.8
 
 
-def short_route_on(world_spec: str, driver: str, patches: tuple[tuple[object, str, object], ...]) -> dict:
-    """One short route of the world (small images, no DART noise), with (target, name, value) patched meanwhile."""
+def short_route_on(world_spec: str, driver: str, patches: tuple[tuple[object, str, object], ...],
+                   settings: dict[str, dict] | None = None) -> dict:
+    """One short route of the world (small images, no DART noise), with (target, name, value) patched meanwhile
+    and config sections updated with `settings`."""
     config = load_imitation_config(None)
     config['sim'] = {'image_width': 16, 'image_height': 16}
+    for section, values in (settings or {}).items():
+        config[section].update(values)
     config['routes']['eval'] = {'min_length_m': 20.0, 'max_length_m': 40.0, 'min_turns': 1}
     patch = pytest.MonkeyPatch()
     for target, name, value in patches:
@@ -106,3 +110,17 @@ def test_a_contact_while_standing_at_the_goal_is_no_intervention():
     result = short_route_on('corridors:1@3', 'expert', ((SpotSim, 'step', touching_once_stopped),))
     assert result['reached_goal'] and result['collisions'] > 0
     assert result['interventions'] == len(result['interventions_log']) == 0 and result['success']
+
+
+@pytest.mark.parametrize('tolerance_m, reached', [(2.0, True), (1.2, False)])
+def test_stopping_on_stop_short_of_the_goal_is_reached_within_the_goal_tolerance(tolerance_m, reached):
+    """The planner says stop from the believed pose, which drifts: an operator calls a robot that stops 1.6 m
+    short of the goal, in sight of it, there (as the demo does), and leads it on when the gap is wider (standing
+    still there, it is stuck)."""
+    result = short_route_on('corridors:1@3', 'expert', (), {'planner': {'goal_radius_m': 2.0},
+                                                           'expert': {'goal_tolerance_m': 1.6},
+                                                           'episode': {'goal_tolerance_m': tolerance_m}})
+    assert result['reached_goal']
+    assert result['success'] == reached and result['interventions'] == (0 if reached else 1)
+    assert all(e['cause'] in ('stuck', 'lost') and e['word'] == 'stop' for e in result['interventions_log'])
+    assert 1.2 < result['final_goal_distance_m'] < 2.0 if reached else result['final_goal_distance_m'] < 1.0

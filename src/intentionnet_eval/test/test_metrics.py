@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from intentionnet_common.geometry import Pose2D
-from intentionnet_eval.intervention import InterventionMonitor, InterventionPolicy, ProgressWatch
+from intentionnet_eval.intervention import InterventionMonitor, InterventionPolicy, ProgressWatch, reached
 from intentionnet_eval.metrics import aggregate, mean_jerk, path_length, summarise_run
 
 
@@ -91,3 +91,16 @@ def test_an_episode_section_and_its_overrides_set_the_intervention_rule():
     settings = EpisodeSettings.from_config({**EPISODE_DEFAULTS, 'lost_time_s': 12.0}, {}, {}, stuck_time_s=3.0)
     assert settings.intervention == InterventionPolicy(stuck_time_s=3.0, lost_time_s=12.0)
     assert (settings.intervention.resume_ahead(lost=True), settings.intervention.resume_ahead(lost=False)) == (5.0, 0.5)
+
+
+def test_the_goal_is_reached_within_the_tolerance_and_in_sight_of_it():
+    from intentionnet_planner.maplite import OccupancyMap
+
+    free = np.ones((40, 40), dtype=bool)
+    free[:, 20] = False  # a wall at x = 2.0-2.1 m
+    grid = OccupancyMap(map_id='room', resolution=0.1, origin=(0.0, 0.0), free=free, unknown=np.zeros_like(free))
+    goal = (1.5, 1.0)
+    assert reached((0.2, 1.5), goal, 2.0) and reached((0.2, 1.5), goal, 2.0, grid)
+    assert not reached((0.2, 1.5), goal, 1.0)
+    assert reached((2.5, 1.0), goal, 2.0) and not reached((2.5, 1.0), goal, 2.0, grid)  # behind the wall
+    assert InterventionPolicy.from_mapping({'goal_tolerance_m': 3.0}).goal_tolerance_m == 3.0

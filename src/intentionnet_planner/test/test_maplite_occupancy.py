@@ -7,7 +7,7 @@ import pytest
 import yaml
 from PIL import Image
 
-from intentionnet_planner.maplite import MapFileError, load_map_yaml, write_map_yaml
+from intentionnet_planner.maplite import MapFileError, OccupancyMap, load_map_yaml, write_map_yaml
 
 DATA = Path(__file__).resolve().parents[3].parent / 'shared' / 'data'
 
@@ -98,3 +98,12 @@ def test_real_nus_floor_plan_is_rgba_with_coloured_rooms_occupied():
     assert grid.shape == (580, 997)
     assert 0.05 < grid.free.mean() < 0.8
     assert grid.planning_free.any()
+
+
+def test_line_of_sight_is_blocked_by_a_wall_between_two_points():
+    free = np.ones((40, 40), dtype=bool)
+    free[:, 20] = False  # a wall at x = 2.0-2.1 m
+    grid = OccupancyMap(map_id='room', resolution=0.1, origin=(0.0, 0.0), free=free, unknown=np.zeros_like(free))
+    assert grid.line_of_sight((0.5, 0.5), (1.8, 3.5))
+    assert not grid.line_of_sight((1.5, 1.0), (2.5, 1.0))
+    assert not grid.line_of_sight((0.5, 0.5), (5.0, 0.5))  # leaves the map

@@ -21,12 +21,14 @@ from intentionnet_common.geometry import Pose2D
 from intentionnet_eval.imitation.expert import DartConfig, DartNoise, ExpertConfig, ExpertDriver
 from intentionnet_eval.imitation.routes import RoutePlan, RouteSampler
 from intentionnet_eval.imitation.worlds import World
-from intentionnet_eval.intervention import InterventionPolicy
+from intentionnet_eval.intervention import InterventionPolicy, reached
 from intentionnet_eval.suites.drivers import BaselineDriver, Observation, scan_of
+from intentionnet_planner.intentions.dlm import STOP
 
 DRIVERS = ('expert', 'policy', 'mixture', 'baseline')
 TELEPORT_GAP_S = 1.0       # recorded time skips this much at an intervention, so datasets split there
 FINISH_WINDOW_M = 3.0      # the goal counts only once the route is driven to within this of its end
+REST_SPEED_MPS = 0.05      # slower than this, the robot has stopped where it believes the goal is
 _INTERVENTION_KEYS = {f.name for f in fields(InterventionPolicy)}
 
 
@@ -42,7 +44,7 @@ class EpisodeSettings:
     min_speed_mps: float = 0.25        # time limit = length / min_speed + slack
     time_slack_s: float = 30.0
     stop_hold_s: float = 1.5           # recorded standing still with `stop` at the goal
-    goal_radius_m: float = 1.0
+    goal_radius_m: float = 1.0         # standing this near the goal is reached (the rule's goal tolerance, resting)
     off_path_m: float = 2.0            # open ground: this far from the route is an intervention
     replan: bool = True                # off the route (the tracker's rule), plan again from the believed pose,
     replan_interval_s: float = 2.0     # at most this often, as the planner node does, back onto the route
@@ -179,7 +181,7 @@ class Episode:
         past: list[tuple[float, float]] = []
         wall_start = time.monotonic()
         while self.sim.time < limit_s:
-            _, pose, _ = self.sim.ground_truth()
+            _, pose, velocity = self.sim.ground_truth()
             estimate = localiser.estimate() if localiser else pose
             state = tracker.update(layer, estimate.x, estimate.y)
             course.update(np.array([estimate.x, estimate.y]))
@@ -194,8 +196,7 @@ class Episode:
                     log.replans += 1
                     state = tracker.update(layer, estimate.x, estimate.y)
             word = state.word
-            at_goal = at_goal or (math.hypot(pose.x - goal[0], pose.y - goal[1]) < s.goal_radius_m
-                                  and expert.length_m - expert.progress_m < FINISH_WINDOW_M)
+            at_goal = at_goal or self._at_goal(pose, velocity, word, goal, expert)
             label = (0.0, 0.0) if at_goal else expert.command(pose, dt)
             needs_images = recorder is not None or (policy is not None and not use_expert and not _is_baseline(policy))
             images = self.sim.render() if needs_images else None
@@ -237,6 +238,18 @@ class Episode:
                 clock_offset += TELEPORT_GAP_S
         return log.result(self.world.name, route, monitor.count, self.sim.time, time.monotonic() - wall_start,
                           reached=stop_left < s.stop_hold_s)
+
+    def _at_goal(self, pose: Pose2D, velocity: np.ndarray, word: str, goal: np.ndarray,
+                 expert: ExpertDriver) -> bool:
+        """Standing at the goal as the expert does, or (the planner said stop from the drifting pose) come to rest where
+        an operator calls it reached: within the rule's goal tolerance, in sight of the goal."""
+        if expert.length_m - expert.progress_m >= FINISH_WINDOW_M:
+            return False
+        if math.hypot(pose.x - goal[0], pose.y - goal[1]) < self.settings.goal_radius_m:
+            return True
+        resting = math.hypot(velocity[0], velocity[1]) < REST_SPEED_MPS
+        return word == STOP and resting and reached((pose.x, pose.y), (float(goal[0]), float(goal[1])),
+                                                    self.settings.intervention.goal_tolerance_m, self.world.grid)
 
     def _event(self, info, word: str, executed: tuple[float, float], expert: ExpertDriver,
                strayed: bool, lost: bool) -> dict[str, Any]:

@@ -75,6 +75,12 @@ class OccupancyMap:
         row, col = self.world_to_cell(x, y)
         return bool(self.free[row, col] and not self.unknown[row, col])
 
+    def line_of_sight(self, start: tuple[float, float], end: tuple[float, float]) -> bool:
+        """Whether every cell on the segment is free (before inflation): a wall between two points hides one."""
+        steps = max(2, int(math.hypot(end[0] - start[0], end[1] - start[1]) / (0.5 * self.resolution)) + 1)
+        return all(self.is_free(start[0] + (end[0] - start[0]) * k / (steps - 1),
+                                start[1] + (end[1] - start[1]) * k / (steps - 1)) for k in range(steps))
+
     def nearest_planning_cell(self, x: float, y: float, max_distance_m: float) -> tuple[int, int] | None:
         """The inflated-free cell closest to a point within max_distance_m (Exits sit in doorways)."""
         return nearest_cell(self.planning_free, self.world_to_cell(x, y), max_distance_m / self.resolution)

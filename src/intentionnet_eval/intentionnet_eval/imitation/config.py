@@ -19,12 +19,13 @@ EPISODE_DEFAULTS: dict[str, Any] = {
     'min_speed_mps': 0.25,
     'time_slack_s': 30.0,
     'stop_hold_s': 1.5,
-    'goal_radius_m': 1.0,               # standing this near the goal is reached (the expert stops within it)
+    'arrival_hold_s': 10.0,             # reached within goal_tolerance_m: the run ends at most this later
+    'goal_radius_m': 1.0,               # standing this near the goal (the expert stops within it)
     'stuck_time_s': _RULE.stuck_time_s,
     'lost_time_s': 30.0,                # as the demo's operator (config/demo.yaml): no 2 m closer in 30 s is lost
     'lost_progress_m': _RULE.lost_progress_m,
     'lost_resume_ahead_m': _RULE.lost_resume_ahead_m,
-    'goal_tolerance_m': _RULE.goal_tolerance_m,   # come to rest on `stop` this near the goal, in sight: reached
+    'goal_tolerance_m': _RULE.goal_tolerance_m,   # this near the goal, in sight of it, is reached
     'off_path_m': 2.0,
     'replan': True,
     'replan_interval_s': 2.0,

@@ -23,12 +23,10 @@ from intentionnet_eval.imitation.routes import RoutePlan, RouteSampler
 from intentionnet_eval.imitation.worlds import World
 from intentionnet_eval.intervention import InterventionPolicy, reached
 from intentionnet_eval.suites.drivers import BaselineDriver, Observation, scan_of
-from intentionnet_planner.intentions.dlm import STOP
 
 DRIVERS = ('expert', 'policy', 'mixture', 'baseline')
 TELEPORT_GAP_S = 1.0       # recorded time skips this much at an intervention, so datasets split there
 FINISH_WINDOW_M = 3.0      # the goal counts only once the route is driven to within this of its end
-REST_SPEED_MPS = 0.05      # slower than this, the robot has stopped where it believes the goal is
 _INTERVENTION_KEYS = {f.name for f in fields(InterventionPolicy)}
 
 
@@ -44,7 +42,8 @@ class EpisodeSettings:
     min_speed_mps: float = 0.25        # time limit = length / min_speed + slack
     time_slack_s: float = 30.0
     stop_hold_s: float = 1.5           # recorded standing still with `stop` at the goal
-    goal_radius_m: float = 1.0         # standing this near the goal is reached (the rule's goal tolerance, resting)
+    arrival_hold_s: float = 10.0       # within the goal tolerance, the run ends at most this much later
+    goal_radius_m: float = 1.0         # standing this near the goal (GoalWatch)
     off_path_m: float = 2.0            # open ground: this far from the route is an intervention
     replan: bool = True                # off the route (the tracker's rule), plan again from the believed pose,
     replan_interval_s: float = 2.0     # at most this often, as the planner node does, back onto the route
@@ -114,6 +113,37 @@ class EpisodeResult:
                 'interventions_log': self.events}
 
 
+class GoalWatch:
+    """When a run is over at its goal (once the route is driven to within FINISH_WINDOW_M of its end). Within
+    goal_radius_m the robot stands (the expert's label is zero) and is recorded so with `stop` for stop_hold_s.
+    Within the rule's goal tolerance, in sight of the goal, an operator calls it reached, as the demo does: the
+    planner said stop from the drifting pose, which is a metre or two off. The run then goes on for at most
+    arrival_hold_s, so the expert still drives the last metre and stands, and nothing more is an intervention."""
+
+    def __init__(self, goal: np.ndarray, settings: EpisodeSettings, grid):
+        self.goal = (float(goal[0]), float(goal[1]))
+        self.settings, self.grid = settings, grid
+        self.standing = self.reached = False
+        self.stand_left, self.arrival_left = settings.stop_hold_s, settings.arrival_hold_s
+
+    def update(self, pose: Pose2D, expert: ExpertDriver) -> None:
+        """Note standing at the goal and arriving there (both last)."""
+        if expert.length_m - expert.progress_m >= FINISH_WINDOW_M:
+            return
+        here = (pose.x, pose.y)
+        self.standing = self.standing or math.dist(here, self.goal) < self.settings.goal_radius_m
+        self.reached = self.reached or self.standing or reached(here, self.goal,
+                                                                self.settings.intervention.goal_tolerance_m, self.grid)
+
+    def count_down(self, dt: float) -> bool:
+        """Whether the run is over after this step: the stand recorded, or the wait after arriving spent."""
+        if self.standing:
+            self.stand_left -= dt
+        if self.reached:
+            self.arrival_left -= dt
+        return self.stand_left <= 0.0 or self.arrival_left <= 0.0
+
+
 class _OdometryLocaliser:
     """The start pose composed with drifting odometry; re-anchored where an intervention puts the robot."""
 
@@ -175,13 +205,11 @@ class Episode:
         log = _Log()
         use_expert = s.driver == 'expert'
         clock_offset = 0.0
-        goal = route.polyline[-1]
-        stop_left = s.stop_hold_s
-        at_goal = False
+        finish = GoalWatch(route.polyline[-1], s, self.world.grid)
         past: list[tuple[float, float]] = []
         wall_start = time.monotonic()
         while self.sim.time < limit_s:
-            _, pose, velocity = self.sim.ground_truth()
+            _, pose, _ = self.sim.ground_truth()
             estimate = localiser.estimate() if localiser else pose
             state = tracker.update(layer, estimate.x, estimate.y)
             course.update(np.array([estimate.x, estimate.y]))
@@ -196,8 +224,8 @@ class Episode:
                     log.replans += 1
                     state = tracker.update(layer, estimate.x, estimate.y)
             word = state.word
-            at_goal = at_goal or self._at_goal(pose, velocity, word, goal, expert)
-            label = (0.0, 0.0) if at_goal else expert.command(pose, dt)
+            finish.update(pose, expert)
+            label = (0.0, 0.0) if finish.standing else expert.command(pose, dt)
             needs_images = recorder is not None or (policy is not None and not use_expert and not _is_baseline(policy))
             images = self.sim.render() if needs_images else None
             lpe = self._lpe(estimate, past, following) if (s.record_lpe and needs_images) or _is_lpe(policy) else None
@@ -212,16 +240,15 @@ class Episode:
                                     (float(odom_velocity[0]), float(odom_velocity[2])), lpe)
             log.add(self.sim.time, pose, estimate, executed, word)
             past.append((estimate.x, estimate.y))
-            if at_goal:
-                stop_left -= dt
-                if stop_left <= 0.0:
-                    break
+            if finish.count_down(dt):
+                break
             info = self.sim.step(*executed)
             log.collisions += int(info.collision)
             strayed = self.world.walkways is not None and _off_route_m(info.pose, expert) > s.off_path_m
-            # At the goal the stop hold only records: nothing is left for an operator to do, so nothing counts.
-            lost = not at_goal and watch.update(info.time, expert.length_m - expert.progress_m)
-            reset_pose = None if at_goal else monitor.update(info.time, info.pose, info.collision or strayed, lost)
+            # At the goal the hold only records: nothing is left for an operator to do, so nothing counts.
+            lost = not finish.reached and watch.update(info.time, expert.length_m - expert.progress_m)
+            reset_pose = None if finish.reached else monitor.update(info.time, info.pose, info.collision or strayed,
+                                                                    lost)
             if reset_pose is not None:
                 watch.restart()
                 log.events.append(self._event(info, word, executed, expert, strayed, lost))
@@ -237,19 +264,7 @@ class Episode:
                     policy.reset()
                 clock_offset += TELEPORT_GAP_S
         return log.result(self.world.name, route, monitor.count, self.sim.time, time.monotonic() - wall_start,
-                          reached=stop_left < s.stop_hold_s)
-
-    def _at_goal(self, pose: Pose2D, velocity: np.ndarray, word: str, goal: np.ndarray,
-                 expert: ExpertDriver) -> bool:
-        """Standing at the goal as the expert does, or (the planner said stop from the drifting pose) come to rest where
-        an operator calls it reached: within the rule's goal tolerance, in sight of the goal."""
-        if expert.length_m - expert.progress_m >= FINISH_WINDOW_M:
-            return False
-        if math.hypot(pose.x - goal[0], pose.y - goal[1]) < self.settings.goal_radius_m:
-            return True
-        resting = math.hypot(velocity[0], velocity[1]) < REST_SPEED_MPS
-        return word == STOP and resting and reached((pose.x, pose.y), (float(goal[0]), float(goal[1])),
-                                                    self.settings.intervention.goal_tolerance_m, self.world.grid)
+                          reached=finish.reached)
 
     def _event(self, info, word: str, executed: tuple[float, float], expert: ExpertDriver,
                strayed: bool, lost: bool) -> dict[str, Any]:

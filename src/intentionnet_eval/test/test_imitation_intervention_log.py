@@ -95,20 +95,26 @@ def test_the_evaluation_row_counts_interventions_by_cause_and_word(result):
     assert sum(row['interventions_by_word'].values()) == result['interventions']
 
 
-def test_a_contact_while_standing_at_the_goal_is_no_intervention():
+def test_a_contact_while_standing_at_the_goal_is_no_intervention_nor_a_collision():
     """The stop hold at the goal only records; the operator has nothing left to do there (it once counted 10
-    unlogged interventions for a robot resting against a wall at the goal)."""
+    unlogged interventions for a robot resting against a wall at the goal, and later a policy creeping along
+    a wall during the wait after arriving counted a hundred collisions)."""
     from intentionnet_bridge.sim.spot_sim import SpotSim, StepInfo
 
     step = SpotSim.step
 
+    contacts = []
+
     def touching_once_stopped(sim, linear: float, angular: float, lateral: float = 0.0) -> StepInfo:
         """The expert (no noise) commands exactly zero only at the goal: report a contact there."""
         info = step(sim, linear, angular, lateral)
-        return StepInfo(info.time, True, 'wall', info.layer, info.pose) if (linear, angular) == (0.0, 0.0) else info
+        if (linear, angular) != (0.0, 0.0):
+            return info
+        contacts.append(info.time)
+        return StepInfo(info.time, True, 'wall', info.layer, info.pose)
 
     result = short_route_on('corridors:1@3', 'expert', ((SpotSim, 'step', touching_once_stopped),))
-    assert result['reached_goal'] and result['collisions'] > 0
+    assert contacts and result['reached_goal'] and result['collisions'] == 0
     assert result['interventions'] == len(result['interventions_log']) == 0 and result['success']
 
 

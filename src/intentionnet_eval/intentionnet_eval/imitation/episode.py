@@ -118,7 +118,8 @@ class GoalWatch:
     goal_radius_m the robot stands (the expert's label is zero) and is recorded so with `stop` for stop_hold_s.
     Within the rule's goal tolerance, in sight of the goal, an operator calls it reached, as the demo does: the
     planner said stop from the drifting pose, which is a metre or two off. The run then goes on for at most
-    arrival_hold_s, so the expert still drives the last metre and stands, and nothing more is an intervention."""
+    arrival_hold_s, so the expert still drives the last metre and stands; nothing more is an intervention or a
+    collision."""
 
     def __init__(self, goal: np.ndarray, settings: EpisodeSettings, grid):
         self.goal = (float(goal[0]), float(goal[1]))
@@ -243,9 +244,9 @@ class Episode:
             if finish.count_down(dt):
                 break
             info = self.sim.step(*executed)
-            log.collisions += int(info.collision)
+            log.collisions += int(info.collision and not finish.reached)   # at the goal nothing counts any more
             strayed = self.world.walkways is not None and _off_route_m(info.pose, expert) > s.off_path_m
-            # At the goal the hold only records: nothing is left for an operator to do, so nothing counts.
+            # At the goal the hold only records: nothing is left for an operator to do.
             lost = not finish.reached and watch.update(info.time, expert.length_m - expert.progress_m)
             reset_pose = None if finish.reached else monitor.update(info.time, info.pose, info.collision or strayed,
                                                                     lost)

@@ -130,3 +130,25 @@ def test_stopping_on_stop_short_of_the_goal_is_reached_within_the_goal_tolerance
     assert result['success'] == reached and result['interventions'] == (0 if reached else 1)
     assert all(e['cause'] in ('stuck', 'lost') and e['word'] == 'stop' for e in result['interventions_log'])
     assert 1.2 < result['final_goal_distance_m'] < 2.0 if reached else result['final_goal_distance_m'] < 1.0
+
+
+def test_a_learned_policy_stands_still_on_stop_as_the_controller_node_makes_it():
+    """The evaluation drives a policy through the node's ControllerCore: on `stop` it commands zero without asking
+    the network (whose stop head, trained on 2 % of the frames, creeps), and the memories start afresh."""
+    import math
+    from types import SimpleNamespace
+
+    from intentionnet_controller.controller_core import ControllerCore
+    from intentionnet_eval.imitation.episode import Episode
+
+    asked = []
+
+    class Recording(Circling):
+        def step(self, images, word: str) -> tuple[float, float]:
+            asked.append(word)
+            return super().step(images, word)
+
+    core = ControllerCore(Recording(), math.inf, 0.0)
+    episode = SimpleNamespace(sim=SimpleNamespace(time=0.0))
+    drive = [Episode._act(episode, core, (), None, word, None, None, 0.1) for word in ('forward', 'stop', 'left')]
+    assert drive == [(0.3, 0.8), (0.0, 0.0), (0.3, 0.8)] and asked == ['forward', 'left']

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from intentionnet_common.geometry import Pose2D
+from intentionnet_controller.controller_core import ControllerCore
 from intentionnet_eval.imitation.expert import DartConfig, DartNoise, ExpertConfig, ExpertDriver
 from intentionnet_eval.imitation.routes import RoutePlan, RouteSampler
 from intentionnet_eval.imitation.worlds import World
@@ -201,6 +202,7 @@ class Episode:
         localiser = _OdometryLocaliser(self.sim, start) if s.localisation == 'odometry' else None
         if policy is not None:
             policy.reset()
+        controller = policy if policy is None or _is_baseline(policy) else ControllerCore(policy, math.inf, 0.0)
         dt = float(self.sim.config['dt_s'])
         limit_s = route.length_m / s.min_speed_mps + s.time_slack_s
         log = _Log()
@@ -233,8 +235,8 @@ class Episode:
             if s.driver == 'mixture' and int(self.sim.time / s.expert_block_s) != int((self.sim.time - dt) /
                                                                                       s.expert_block_s):
                 use_expert = self.rng.random() < s.expert_share
-            executed = noise(*label, dt) if use_expert else self._act(policy, images, lpe, word, estimate, following,
-                                                                       dt)
+            executed = (noise(*label, dt) if use_expert
+                        else self._act(controller, images, lpe, word, estimate, following, dt))
             if recorder is not None:
                 odom_pose, odom_velocity = self.sim.odometry()
                 recorder.write_step(self.sim.time + clock_offset, images, word, label, odom_pose,
@@ -306,12 +308,15 @@ class Episode:
 
         return assemble_route([RouteSegment(self.world.name, 'intra', polyline)], self.planner_config)
 
-    def _act(self, policy, images, lpe, word: str, estimate: Pose2D, following: np.ndarray, dt: float):
-        """The driving controller's command: a learned policy sees the cameras, a baseline the route and scan."""
-        if not _is_baseline(policy):
-            return policy.step(images, lpe if _is_lpe(policy) else word)
-        scan = scan_of(self.sim) if 'scan' in policy.needs else None
-        return policy.act(Observation(self.sim.time, dt, self.world.name, estimate, word, following, scan=scan))
+    def _act(self, controller, images, lpe, word: str, estimate: Pose2D, following: np.ndarray, dt: float):
+        """The driving controller's command: a learned policy sees the cameras and runs as the controller node runs
+        it (on `stop` it stands still), a baseline sees the route and the scan."""
+        if isinstance(controller, ControllerCore):
+            controller.on_intention(lpe if _is_lpe(controller.policy) else word, self.sim.time)
+            command = controller.on_frame(images, self.sim.time)
+            return command.linear, command.angular
+        scan = scan_of(self.sim) if 'scan' in controller.needs else None
+        return controller.act(Observation(self.sim.time, dt, self.world.name, estimate, word, following, scan=scan))
 
     def _free_pose(self, layer: str, pose: Pose2D) -> Pose2D:
         """A start or intervention pose on the route, turned or moved until the body fits (tight doors, furniture)."""

@@ -26,7 +26,8 @@ def register(subparsers) -> None:
                     'checkpoint through load_policy, intentions from the planner\'s tracker on drifting odometry, '
                     'and with the expert on the same routes. A collision, 5 s stuck or 30 s without getting 2 m '
                     'closer to the goal (lost; config episode section) is an intervention: the robot is put back '
-                    'on the route. Reports success rate, interventions per 100 m, collisions '
+                    'on the route; within 2 m of the goal and in sight of it is reached (goal_tolerance_m), as '
+                    'in the demo. Reports success rate, interventions per 100 m, collisions '
                     'and mean jerk, with 95 % intervals (Wilson for success, a bootstrap over routes for the '
                     'rate), and every later checkpoint against the first route by route (paired bootstrap): '
                     'a dozen routes rarely tell two checkpoints apart.')

@@ -25,7 +25,7 @@ class InterventionPolicy:
     lost_time_s: float = 0.0          # 0: moving without getting closer to the goal is never an intervention
     lost_progress_m: float = 2.0
     lost_resume_ahead_m: float = 5.0
-    goal_tolerance_m: float = 2.0     # the planner says stop within 1 m of the goal by the believed pose (drifting)
+    goal_tolerance_m: float = 2.0     # the planner says stop within 1 m of it by the believed pose, which drifts
 
     @classmethod
     def from_mapping(cls, section: Mapping[str, Any]) -> InterventionPolicy:

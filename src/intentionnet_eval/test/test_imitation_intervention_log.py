@@ -144,6 +144,9 @@ def test_a_learned_policy_stands_still_on_stop_as_the_controller_node_makes_it()
     asked = []
 
     class Recording(Circling):
+        def reset(self) -> None:
+            asked.append('reset')
+
         def step(self, images, word: str) -> tuple[float, float]:
             asked.append(word)
             return super().step(images, word)
@@ -151,4 +154,4 @@ def test_a_learned_policy_stands_still_on_stop_as_the_controller_node_makes_it()
     core = ControllerCore(Recording(), math.inf, 0.0)
     episode = SimpleNamespace(sim=SimpleNamespace(time=0.0))
     drive = [Episode._act(episode, core, (), None, word, None, None, 0.1) for word in ('forward', 'stop', 'left')]
-    assert drive == [(0.3, 0.8), (0.0, 0.0), (0.3, 0.8)] and asked == ['forward', 'left']
+    assert drive == [(0.3, 0.8), (0.0, 0.0), (0.3, 0.8)] and asked == ['forward', 'reset', 'left']

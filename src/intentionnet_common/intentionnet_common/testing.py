@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import atexit
 import fcntl
 import os
 import signal
@@ -28,11 +29,19 @@ def claim_ros_domain() -> int:
         except BlockingIOError:
             handle.close()
             continue
+        if not _held_locks:
+            atexit.register(_release_domains)
         _held_locks.append(handle)
         os.environ['ROS_DOMAIN_ID'] = str(domain)
         os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
         return domain
     raise RuntimeError('no free ROS_DOMAIN_ID between 1 and 100: too many test processes at once')
+
+
+def _release_domains() -> None:
+    """Close the lock files at exit (the locks go with them), rather than leave it to the interpreter."""
+    while _held_locks:
+        _held_locks.pop().close()
 
 
 def wait_for(condition: Callable[[], bool], timeout: float, what: str, poll: Callable[[], None] | None = None) -> None:

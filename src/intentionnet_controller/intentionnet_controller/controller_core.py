@@ -8,7 +8,10 @@ from collections import Counter
 from dataclasses import dataclass, field
 from typing import Any
 
-ZERO_REASONS = ('no intention yet', 'intention stale', 'stop', 'cameras stale', 'non-finite output')
+from intentionnet_common.intention_rule import rule_differences
+
+ZERO_REASONS = ('intention rule differs', 'no intention yet', 'intention stale', 'stop', 'cameras stale',
+                'non-finite output')
 
 
 @dataclass
@@ -28,6 +31,8 @@ class ControllerCore:
     camera_timeout_s: float
     intention_timeout_s: float     # 0: an intention never goes stale (latched)
     frame_stride: int = 1          # run the network on every n-th frame, repeat its command in between
+    trained_rule: dict | None = None   # the DLM rule its training words were issued under (None: not recorded)
+    rule_conflict: str = ''        # why the planner's rule is not that one ('' while none is known to differ)
     intention: Any = None
     intention_time: float = -math.inf
     frame_time: float = -math.inf
@@ -42,6 +47,12 @@ class ControllerCore:
         """A new intention (DLM word or LPE image)."""
         self.intention, self.intention_time = value, now
 
+    def on_rule(self, rule: dict[str, Any]) -> None:
+        """The rule the planner issues its words under: under another one than its data's, the policy would turn at
+        other moments than it learned, so it does not drive."""
+        differences = [] if self.trained_rule is None else rule_differences(self.trained_rule, rule)
+        self.rule_conflict = '; '.join(differences)
+
     def _zero(self, reason: str) -> Command:
         """Zero command; memories are cleared so a resumed run starts from a clean history."""
         if not self._memory_fresh:
@@ -55,6 +66,8 @@ class ControllerCore:
         """A synchronised camera set: the command to publish for it."""
         self.frame_time = now
         self.frames += 1
+        if self.rule_conflict:
+            return self._zero('intention rule differs')
         if self.intention is None:
             return self._zero('no intention yet')
         if self.intention_timeout_s > 0 and now - self.intention_time > self.intention_timeout_s:
@@ -84,4 +97,5 @@ class ControllerCore:
         return state, {'state': state, 'frames': self.frames, 'steps': self.steps, 'step_ms': round(self.step_ms, 2),
                        'linear_mps': round(self.last.linear, 3), 'angular_radps': round(self.last.angular, 3),
                        'intention': self.intention if isinstance(self.intention, str) else 'lpe image',
+                       **({'rule_differences': self.rule_conflict} if self.rule_conflict else {}),
                        **{f'zero_{k.replace(" ", "_")}': v for k, v in self.zeros.items()}}

@@ -7,11 +7,12 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, qos_profile_sensor_data
+from rclpy.qos import DurabilityPolicy, QoSProfile, qos_profile_sensor_data
 from sensor_msgs.msg import Image
 from std_msgs.msg import String
 
 from intentionnet_common import status
+from intentionnet_common.intention_rule import decode_rule
 from intentionnet_common.lifecycle import run_node
 from intentionnet_common.messages import stamp_seconds
 from intentionnet_common.params import Param, declare
@@ -55,7 +56,8 @@ class ControllerNode(Node):
             torch.set_num_threads(p['threads'])
         policy = load_policy(p['checkpoint'], p['device'])
         stride = p['frame_stride'] or int(policy.metadata.get('dataset', {}).get('frame_stride', 1))
-        self.core = ControllerCore(policy, p['camera_timeout_s'], p['intention_timeout_s'], stride)
+        self.core = ControllerCore(policy, p['camera_timeout_s'], p['intention_timeout_s'], stride,
+                                   trained_rule=policy.metadata.get('dataset', {}).get('intention_rule'))
         self.sync = ApproximateSync(list(CAMERAS), p['sync_slop_s'])
         self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', QoSProfile(depth=10))
         self.status_pub = self.create_publisher(DiagnosticArray, '~/status', QoSProfile(depth=10))
@@ -66,12 +68,27 @@ class ControllerNode(Node):
             self.create_subscription(Image, 'intention/lpe', self.on_lpe, QoSProfile(depth=10))
         else:
             self.create_subscription(String, 'intention/dlm', self.on_dlm, QoSProfile(depth=10))
+            latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+            self.create_subscription(String, 'intention/rule', self.on_rule, latched)
         self.create_timer(1.0 / p['watchdog_rate_hz'], self.on_watchdog)
         self.create_timer(1.0 / p['status_rate_hz'], self.on_status)
         self.checkpoint, self.stride = p['checkpoint'], stride
 
     def on_dlm(self, msg: String) -> None:
         self.core.on_intention(msg.data.strip(), time.monotonic())
+
+    def on_rule(self, msg: String) -> None:
+        """The planner's DLM rule: refuse to drive (zero, ERROR status) under another than the checkpoint's."""
+        try:
+            rule = decode_rule(msg.data)
+        except ValueError as exc:
+            self.core.rule_conflict = f'unreadable ({exc})'
+            self.get_logger().error(f'{exc}: commanding zero')
+            return
+        self.core.on_rule(rule)
+        if self.core.rule_conflict:
+            self.get_logger().error(f'{self.checkpoint} was trained under another DLM rule than the planner\'s '
+                                    f'({self.core.rule_conflict}; trained -> planner): commanding zero')
 
     def on_lpe(self, msg: Image) -> None:
         self.core.on_intention(image_array(msg), time.monotonic())
@@ -101,7 +118,8 @@ class ControllerNode(Node):
 
     def on_status(self) -> None:
         state, values = self.core.status()
-        level = status.OK if state == 'driving' else (status.ERROR if state == 'non-finite output' else status.WARN)
+        level = (status.OK if state == 'driving' else
+                 status.ERROR if state in ('non-finite output', 'intention rule differs') else status.WARN)
         values.update(checkpoint=self.checkpoint, frame_stride=self.stride)
         self.status_pub.publish(status.make_status(self, level, state, values))
 

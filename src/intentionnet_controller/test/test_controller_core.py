@@ -60,3 +60,25 @@ def test_core_runs_the_network_on_every_stride_frame_only():
     core.on_intention('left', now=0.0)
     linears = [core.on_frame((), now=0.1 * i).linear for i in range(4)]
     assert linears == [0.1, 0.1, 0.1, 0.2] and policy.calls == 2
+
+
+def test_core_does_not_drive_under_another_intention_rule_than_its_training_data():
+    trained = {'max_influence_radius_m': 5.0, 'turn_threshold_deg': 30.0}
+    policy = FakePolicy([(0.5, 0.1)] * 3)
+    core = ControllerCore(policy, camera_timeout_s=1.0, intention_timeout_s=0.0, trained_rule=trained)
+    core.on_intention('forward', 0.0)
+    core.on_rule({'max_influence_radius_m': 17.0, 'turn_threshold_deg': 30.0})
+    command = core.on_frame((), 0.1)
+    assert (command.linear, command.angular, command.reason) == (0.0, 0.0, 'intention rule differs')
+    state, values = core.status()
+    assert state == 'intention rule differs' and values['rule_differences'] == 'max_influence_radius_m: 5.0 -> 17.0'
+    assert policy.calls == 0
+    core.on_rule(dict(trained))
+    assert core.on_frame((), 0.2).linear == 0.5 and 'rule_differences' not in core.status()[1]
+
+
+def test_core_without_a_recorded_rule_drives_under_any():
+    core = ControllerCore(FakePolicy([(0.5, 0.1)]), camera_timeout_s=1.0, intention_timeout_s=0.0)
+    core.on_intention('forward', 0.0)
+    core.on_rule({'max_influence_radius_m': 17.0})
+    assert core.on_frame((), 0.1).linear == 0.5

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -13,7 +14,7 @@ import pytest
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist
-from rclpy.qos import QoSProfile, qos_profile_sensor_data
+from rclpy.qos import DurabilityPolicy, QoSProfile, qos_profile_sensor_data
 from sensor_msgs.msg import Image
 from std_msgs.msg import String
 
@@ -89,6 +90,55 @@ def test_node_commands_and_watchdog(ros, checkpoint):
         # a frame that came before the word may still have been driven: wait for the zero of the stop itself
         wait_for(lambda: received[-1].linear.x == 0.0 and received[-1].angular.z == 0.0, 30.0,
                  'a zero command after stop', drive('stop'))
+
+
+def test_node_refuses_to_drive_under_another_intention_rule_than_its_checkpoints(ros, tmp_path):
+    """The planner latches the rule it issues words under on intention/rule; a checkpoint trained under another
+    commands zero with an ERROR status naming the setting, and drives once the rule is its own."""
+    import torch
+    from conftest import tiny_config
+
+    from intentionnet_controller.checkpoint import checkpoint_dict, save_checkpoint
+    from intentionnet_controller.config import load_config
+    from intentionnet_controller.models import build_model
+
+    torch.manual_seed(0)
+    cfg = load_config(tiny_config())['model']
+    trained = {'max_influence_radius_m': 5.0, 'turn_threshold_deg': 30.0}
+    checkpoint = tmp_path / 'decision.pt'
+    save_checkpoint(checkpoint, checkpoint_dict(build_model(cfg), cfg,
+                                                dataset={'frame_stride': 1, 'intention_rule': trained}))
+    received, status = [], {}
+    ros.create_subscription(Twist, 'cmd_vel', received.append, QoSProfile(depth=50))
+    ros.create_subscription(DiagnosticArray, 'controller/status',
+                            lambda m: status.update(status_values(m)), QoSProfile(depth=10))
+    cameras = [ros.create_publisher(Image, f'camera/{c}/image_raw', qos_profile_sensor_data)
+               for c in ('left', 'center', 'right')]
+    intention = ros.create_publisher(String, 'intention/dlm', QoSProfile(depth=10))
+    rule = ros.create_publisher(String, 'intention/rule',
+                                QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    rule.publish(String(data=json.dumps({**trained, 'max_influence_radius_m': 17.0})))
+    last_frame = [0.0]
+
+    def drive() -> None:
+        """Spin, and publish `forward` and a camera set every 0.1 s."""
+        if time.monotonic() - last_frame[0] >= 0.1:
+            last_frame[0] = time.monotonic()
+            intention.publish(String(data='forward'))
+            stamp = time.time_ns()
+            for camera, pub in enumerate(cameras):
+                pub.publish(image(stamp, camera))
+        rclpy.spin_once(ros, timeout_sec=0.02)
+
+    command = [str(NODE), '--ros-args', '-p', f'checkpoint:={checkpoint}', '-p', 'intention_timeout_s:=0.0',
+               '-p', 'status_rate_hz:=5.0']
+    with node_processes(command):
+        wait_for(lambda: status.get('state') == 'intention rule differs' and int(status['frames']) > 3, 60.0,
+                 'the rule refused', drive)
+        assert status['rule_differences'] == 'max_influence_radius_m: 5.0 -> 17.0'
+        assert received and all(m.linear.x == 0.0 and m.angular.z == 0.0 for m in received)
+        rule.publish(String(data=json.dumps(trained)))
+        wait_for(lambda: status.get('state') == 'driving', 30.0, 'driving under its own rule', drive)
 
 
 def test_play_republishes_a_bag_on_its_topics(ros, bag):

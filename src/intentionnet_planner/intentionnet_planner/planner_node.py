@@ -18,6 +18,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from intentionnet_common import status
 from intentionnet_common.geometry import quaternion_from_yaw
+from intentionnet_common.intention_rule import encode_rule
 from intentionnet_common.lifecycle import run_node
 from intentionnet_common.messages import pose2d_from_msg
 from intentionnet_common.params import Param, declare
@@ -56,6 +57,8 @@ class PlannerNode(Node):
         self.path_pub = self.create_publisher(Path, 'plan/path', latched)
         self.markers_pub = self.create_publisher(MarkerArray, 'plan/markers', latched)
         self.exit_pub = self.create_publisher(String, 'plan/exit_crossed', 10)
+        self.rule_pub = self.create_publisher(String, 'intention/rule', latched)
+        self.rule_pub.publish(String(data=encode_rule(config.intention_rule())))   # for the controller's check
         self.status_pub = self.create_publisher(DiagnosticArray, '~/status', 10)
         self.create_subscription(PoseStamped, 'localisation/pose', self.on_pose, 10)
         self.create_subscription(PoseStamped, 'goal', self.on_goal, 10)

@@ -20,6 +20,7 @@ from intentionnet_common import status
 from intentionnet_common.geometry import quaternion_from_yaw
 from intentionnet_common.testing import node_processes, wait_for
 from intentionnet_planner.maplite.demo_campus import campus_latlon
+from intentionnet_planner.search.config import load_params_files
 
 ROOT = Path(__file__).resolve().parents[3]
 NODE = Path(__file__).resolve().parents[1] / 'intentionnet_planner' / 'planner_node.py'
@@ -45,6 +46,9 @@ class Probe:
         self.node.create_subscription(String, 'plan/exit_crossed', lambda m: self.crossings.append(json.loads(m.data)),
                                       10)
         self.node.create_subscription(PathMsg, 'plan/path', self.paths.append, latched)
+        self.rules: list[dict] = []
+        self.node.create_subscription(String, 'intention/rule', lambda m: self.rules.append(json.loads(m.data)),
+                                      latched)
         self.node.create_subscription(Image, 'intention/lpe', self.images.append, qos_profile_sensor_data)
         self.node.create_subscription(DiagnosticArray, 'planner/status', self.statuses.append, 10)
 
@@ -87,6 +91,8 @@ def test_planner_answers_a_goal_with_intentions_and_announces_exit_crossings():
             wait_for(lambda: min(pub.get_subscription_count() for pub in publishers) > 0 and probe.words, 60.0,
                      'the planner to subscribe and speak', poll=probe.spin)
             assert set(probe.words) == {'stop'}  # no goal yet
+            wait_for(lambda: probe.rules, 10.0, 'the latched intention/rule', poll=probe.spin)
+            assert probe.rules == [load_params_files([CONFIG]).intention_rule()]   # what a controller checks
             probe.pose('lab_l2', 20.0, 19.5, np.pi)
             probe.pose('lab_l1', 29.25, 30.0, kind='goal')
             wait_for(lambda: probe.paths, 20.0, 'plan/path', poll=probe.spin)

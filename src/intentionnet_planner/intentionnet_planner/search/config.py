@@ -53,9 +53,9 @@ class PlannerConfig:
 
     def intention_rule_differences(self, recorded: dict[str, Any]) -> list[str]:
         """'key: recorded -> this' for each DLM setting another rule (a checkpoint's training data) sets otherwise."""
-        current = self.intention_rule()
-        return [f'{key}: {recorded.get(key)!r} -> {value!r}' for key, value in current.items()
-                if recorded.get(key) != value]
+        from intentionnet_common.intention_rule import rule_differences
+
+        return rule_differences(recorded, self.intention_rule())
 
     def check_trained_rule(self, trained: dict[str, Any] | None, checkpoint: str) -> None:
         """ConfigError naming the checkpoint and every setting when it was trained under another DLM rule: it would

@@ -44,29 +44,38 @@ def image(stamp_ns: int, camera: int) -> Image:
     return msg
 
 
-def test_node_commands_and_watchdog(ros, checkpoint):
-    received, status = [], {}
-    ros.create_subscription(Twist, 'cmd_vel', received.append, QoSProfile(depth=50))
-    ros.create_subscription(DiagnosticArray, 'controller/status',
-                            lambda m: status.update(status_values(m)), QoSProfile(depth=10))
-    cameras = [ros.create_publisher(Image, f'camera/{c}/image_raw', qos_profile_sensor_data)
-               for c in ('left', 'center', 'right')]
-    intention = ros.create_publisher(String, 'intention/dlm', QoSProfile(depth=10))
-    spin = lambda: rclpy.spin_once(ros, timeout_sec=0.02)  # noqa: E731
+class ControllerProbe:
+    """The test's side of controller_node: cameras and intention in, cmd_vel and status recorded."""
 
-    last_frame = [0.0]
+    def __init__(self, ros):
+        self.ros, self.received, self.status, self.last_frame = ros, [], {}, 0.0
+        ros.create_subscription(Twist, 'cmd_vel', self.received.append, QoSProfile(depth=50))
+        ros.create_subscription(DiagnosticArray, 'controller/status',
+                                lambda m: self.status.update(status_values(m)), QoSProfile(depth=10))
+        self.cameras = [ros.create_publisher(Image, f'camera/{c}/image_raw', qos_profile_sensor_data)
+                        for c in ('left', 'center', 'right')]
+        self.intention = ros.create_publisher(String, 'intention/dlm', QoSProfile(depth=10))
 
-    def drive(word: str):
+    def spin(self) -> None:
+        rclpy.spin_once(self.ros, timeout_sec=0.02)
+
+    def drive(self, word: str):
         """A poll function: spin, and publish the intention and a camera set every 0.1 s."""
         def poll() -> None:
-            if time.monotonic() - last_frame[0] >= 0.1:
-                last_frame[0] = time.monotonic()
-                intention.publish(String(data=word))
+            if time.monotonic() - self.last_frame >= 0.1:
+                self.last_frame = time.monotonic()
+                self.intention.publish(String(data=word))
                 stamp = time.time_ns()
-                for camera, pub in enumerate(cameras):
+                for camera, pub in enumerate(self.cameras):
                     pub.publish(image(stamp, camera))
-            spin()
+            self.spin()
         return poll
+
+
+def test_node_commands_and_watchdog(ros, checkpoint):
+    probe = ControllerProbe(ros)
+    received, status, spin, drive = probe.received, probe.status, probe.spin, probe.drive
+    cameras, intention = probe.cameras, probe.intention
 
     command = [str(NODE), '--ros-args', '-p', f'checkpoint:={checkpoint}', '-p', 'camera_timeout_s:=0.4',
                '-p', 'intention_timeout_s:=0.0', '-p', 'status_rate_hz:=5.0']
@@ -108,27 +117,11 @@ def test_node_refuses_to_drive_under_another_intention_rule_than_its_checkpoints
     checkpoint = tmp_path / 'decision.pt'
     save_checkpoint(checkpoint, checkpoint_dict(build_model(cfg), cfg,
                                                 dataset={'frame_stride': 1, 'intention_rule': trained}))
-    received, status = [], {}
-    ros.create_subscription(Twist, 'cmd_vel', received.append, QoSProfile(depth=50))
-    ros.create_subscription(DiagnosticArray, 'controller/status',
-                            lambda m: status.update(status_values(m)), QoSProfile(depth=10))
-    cameras = [ros.create_publisher(Image, f'camera/{c}/image_raw', qos_profile_sensor_data)
-               for c in ('left', 'center', 'right')]
-    intention = ros.create_publisher(String, 'intention/dlm', QoSProfile(depth=10))
+    probe = ControllerProbe(ros)
+    status, drive = probe.status, probe.drive('forward')
     rule = ros.create_publisher(String, 'intention/rule',
                                 QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
     rule.publish(String(data=json.dumps({**trained, 'max_influence_radius_m': 17.0})))
-    last_frame = [0.0]
-
-    def drive() -> None:
-        """Spin, and publish `forward` and a camera set every 0.1 s."""
-        if time.monotonic() - last_frame[0] >= 0.1:
-            last_frame[0] = time.monotonic()
-            intention.publish(String(data='forward'))
-            stamp = time.time_ns()
-            for camera, pub in enumerate(cameras):
-                pub.publish(image(stamp, camera))
-        rclpy.spin_once(ros, timeout_sec=0.02)
 
     command = [str(NODE), '--ros-args', '-p', f'checkpoint:={checkpoint}', '-p', 'intention_timeout_s:=0.0',
                '-p', 'status_rate_hz:=5.0']
@@ -136,7 +129,7 @@ def test_node_refuses_to_drive_under_another_intention_rule_than_its_checkpoints
         wait_for(lambda: status.get('state') == 'intention rule differs' and int(status['frames']) > 3, 60.0,
                  'the rule refused', drive)
         assert status['rule_differences'] == 'max_influence_radius_m: 5.0 -> 17.0'
-        assert received and all(m.linear.x == 0.0 and m.angular.z == 0.0 for m in received)
+        assert probe.received and all(m.linear.x == 0.0 and m.angular.z == 0.0 for m in probe.received)
         rule.publish(String(data=json.dumps(trained)))
         wait_for(lambda: status.get('state') == 'driving', 30.0, 'driving under its own rule', drive)
 

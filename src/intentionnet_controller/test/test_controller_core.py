@@ -1,4 +1,4 @@
-"""The node's logic without ROS: approximate sync, watchdog reasons, stride, non-finite outputs."""
+"""The node's logic without ROS: approximate sync, watchdog reasons, stride, non-finite outputs, the intention rule."""
 
 from __future__ import annotations
 

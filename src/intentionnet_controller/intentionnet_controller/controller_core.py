@@ -8,7 +8,7 @@ from collections import Counter
 from dataclasses import dataclass, field
 from typing import Any
 
-from intentionnet_common.intention_rule import rule_differences
+from intentionnet_common.intention_rule import decode_rule, rule_differences
 
 ZERO_REASONS = ('intention rule differs', 'no intention yet', 'intention stale', 'stop', 'cameras stale',
                 'non-finite output')
@@ -52,6 +52,15 @@ class ControllerCore:
         other moments than it learned, so it does not drive."""
         differences = [] if self.trained_rule is None else rule_differences(self.trained_rule, rule)
         self.rule_conflict = '; '.join(differences)
+
+    def on_rule_message(self, text: str) -> None:
+        """An `intention/rule` message: an unreadable one is a conflict too, so the policy does not drive."""
+        try:
+            rule = decode_rule(text)
+        except ValueError as exc:
+            self.rule_conflict = f'unreadable ({exc})'
+            return
+        self.on_rule(rule)
 
     def _zero(self, reason: str) -> Command:
         """Zero command; memories are cleared so a resumed run starts from a clean history."""

@@ -12,7 +12,6 @@ from sensor_msgs.msg import Image
 from std_msgs.msg import String
 
 from intentionnet_common import status
-from intentionnet_common.intention_rule import decode_rule
 from intentionnet_common.lifecycle import run_node
 from intentionnet_common.messages import stamp_seconds
 from intentionnet_common.params import Param, declare
@@ -79,15 +78,9 @@ class ControllerNode(Node):
 
     def on_rule(self, msg: String) -> None:
         """The planner's DLM rule: refuse to drive (zero, ERROR status) under another than the checkpoint's."""
-        try:
-            rule = decode_rule(msg.data)
-        except ValueError as exc:
-            self.core.rule_conflict = f'unreadable ({exc})'
-            self.get_logger().error(f'{exc}: commanding zero')
-            return
-        self.core.on_rule(rule)
+        self.core.on_rule_message(msg.data)
         if self.core.rule_conflict:
-            self.get_logger().error(f'{self.checkpoint} was trained under another DLM rule than the planner\'s '
+            self.get_logger().error(f'{self.checkpoint}: the planner\'s DLM rule is not its training rule '
                                     f'({self.core.rule_conflict}; trained -> planner): commanding zero')
 
     def on_lpe(self, msg: Image) -> None:

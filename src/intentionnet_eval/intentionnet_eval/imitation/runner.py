@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import multiprocessing
 import os
 import traceback
@@ -110,6 +109,7 @@ def failure_message(record: dict[str, Any]) -> str:
 
 def _run_episode(job: Job) -> dict[str, Any]:
     """Run one episode; returns its JSON summary (with the bag path when recorded)."""
+    from intentionnet_common.intention_rule import encode_rule
     from intentionnet_controller.bags import INTENTION_RULE_KEY
     from intentionnet_eval.imitation.episode import Episode, EpisodeSettings, out_path
     from intentionnet_eval.imitation.recording import EpisodeRecorder
@@ -129,8 +129,7 @@ def _run_episode(job: Job) -> dict[str, Any]:
     recorder = None
     if job.out_dir is not None:
         recorder = EpisodeRecorder(out_path(Path(job.out_dir), job.index, world.name), settings.record_lpe,
-                                   custom_data={INTENTION_RULE_KEY: json.dumps(planner.intention_rule(),
-                                                                               sort_keys=True)})
+                                   custom_data={INTENTION_RULE_KEY: encode_rule(planner.intention_rule())})
     try:
         result = episode.run(route, _policy(job), recorder)
     except BaseException:

@@ -63,32 +63,35 @@ def mirror(images: Tensor, intention: Tensor, command: Tensor, which: Tensor, ca
     return images, intention, command
 
 
-_RGB_TO_YIQ = torch.tensor([[0.299, 0.587, 0.114], [0.596, -0.274, -0.322], [0.211, -0.523, 0.312]])
-_GREY = torch.tensor([0.299, 0.587, 0.114])
+RGB_TO_YIQ = torch.tensor([[0.299, 0.587, 0.114], [0.596, -0.274, -0.322], [0.211, -0.523, 0.312]])
+LUMA_WEIGHTS = torch.tensor([0.299, 0.587, 0.114])
 
 
 def colour_jitter(images: Tensor, strength: dict[str, float], generator: torch.Generator | None = None) -> Tensor:
     """Brightness, contrast, saturation and hue drawn once per window, the same for its frames and cameras.
 
-    images (B, T, cameras, 3, H, W) in [0, 1]."""
+    All four are linear in RGB, so they compose into one 3x3 matrix per window plus one grey offset per image
+    (contrast pulls towards the image's mean grey) and take a single pass over the pixels, where one pass per
+    adjustment cost a quarter of a training step. images (B, T, cameras, 3, H, W) in [0, 1]."""
     b = images.shape[0]
 
     def draw(spread: float) -> Tensor:
-        u = torch.rand(b, generator=generator) * 2 - 1
-        return (1 + spread * u).view(b, 1, 1, 1, 1, 1).to(images)
+        return 1 + spread * (torch.rand(b, generator=generator) * 2 - 1)
 
-    grey = _GREY.to(images).view(1, 1, 1, 3, 1, 1)
-    x = images * draw(strength['brightness'])
-    mean = (x * grey).sum(3, keepdim=True).mean((4, 5), keepdim=True)
-    x = (x - mean) * draw(strength['contrast']) + mean
-    luma = (x * grey).sum(3, keepdim=True)
-    x = (x - luma) * draw(strength['saturation']) + luma
+    brightness, contrast, saturation = (draw(strength[k]) for k in ('brightness', 'contrast', 'saturation'))
+    # Saturation: s x + (1 - s) luma(x), luma(x) = grey . x on every channel.
+    matrix = saturation.view(b, 1, 1) * torch.eye(3) + (1 - saturation).view(b, 1, 1) * LUMA_WEIGHTS.expand(3, 3)
     if strength['hue'] > 0:
         angle = (torch.rand(b, generator=generator) * 2 - 1) * strength['hue'] * 2 * math.pi
         cos, sin = torch.cos(angle), torch.sin(angle)
         rotation = torch.zeros(b, 3, 3)
         rotation[:, 0, 0] = 1
         rotation[:, 1, 1], rotation[:, 1, 2], rotation[:, 2, 1], rotation[:, 2, 2] = cos, -sin, sin, cos
-        matrix = (torch.linalg.inv(_RGB_TO_YIQ) @ rotation @ _RGB_TO_YIQ).to(images)
-        x = torch.einsum('bij,btcjhw->btcihw', matrix, x)
-    return x.clamp(0, 1)
+        matrix = torch.linalg.inv(RGB_TO_YIQ) @ rotation @ RGB_TO_YIQ @ matrix
+    # Brightness scales, contrast c maps x to c x + (1 - c) mean; the later steps carry that offset through.
+    mean_grey = images.mean((-1, -2)) @ LUMA_WEIGHTS.to(images)
+    offset = ((1 - contrast) * brightness).view(b, 1, 1, 1).to(images) * mean_grey[..., None] \
+        * matrix.sum(-1).view(b, 1, 1, 3).to(images)
+    matrix = ((brightness * contrast).view(b, 1, 1) * matrix).to(images)
+    x = (matrix.view(b, 1, 3, 3) @ images.reshape(b, -1, 3, images.shape[-2] * images.shape[-1])).view_as(images)
+    return (x + offset[..., None, None]).clamp_(0, 1)

@@ -2,10 +2,20 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import torch
 
-from intentionnet_controller.augment import balanced_selection, colour_jitter, mirror, mirror_table, window_classes
+from intentionnet_controller.augment import (
+    LUMA_WEIGHTS,
+    RGB_TO_YIQ,
+    balanced_selection,
+    colour_jitter,
+    mirror,
+    mirror_table,
+    window_classes,
+)
 
 WORDS = ['forward', 'left', 'right', 'stop']
 
@@ -46,3 +56,34 @@ def test_colour_jitter_is_the_same_within_a_window():
                         torch.Generator().manual_seed(0))
     assert torch.allclose(out[0, 0, 0], out[0, 2, 1]) and not torch.allclose(out[0], out[1])
     assert out.min() >= 0 and out.max() <= 1
+
+
+def one_adjustment_after_another(images: torch.Tensor, strength: dict[str, float],
+                                 generator: torch.Generator) -> torch.Tensor:
+    """The jitter's definition: brightness, contrast, saturation, then hue, each on the previous result."""
+    b = images.shape[0]
+
+    def draw(spread: float) -> torch.Tensor:
+        return (1 + spread * (torch.rand(b, generator=generator) * 2 - 1)).view(b, 1, 1, 1, 1, 1)
+
+    grey = LUMA_WEIGHTS.view(1, 1, 1, 3, 1, 1)
+    x = images * draw(strength['brightness'])
+    mean = (x * grey).sum(3, keepdim=True).mean((4, 5), keepdim=True)
+    x = (x - mean) * draw(strength['contrast']) + mean
+    luma = (x * grey).sum(3, keepdim=True)
+    x = (x - luma) * draw(strength['saturation']) + luma
+    angle = (torch.rand(b, generator=generator) * 2 - 1) * strength['hue'] * 2 * math.pi
+    rotation = torch.zeros(b, 3, 3)
+    rotation[:, 0, 0] = 1
+    rotation[:, 1, 1], rotation[:, 1, 2] = torch.cos(angle), -torch.sin(angle)
+    rotation[:, 2, 1], rotation[:, 2, 2] = torch.sin(angle), torch.cos(angle)
+    return torch.einsum('bij,btcjhw->btcihw', torch.linalg.inv(RGB_TO_YIQ) @ rotation @ RGB_TO_YIQ, x).clamp(0, 1)
+
+
+def test_colour_jitter_composes_its_four_adjustments_exactly():
+    images = torch.rand(4, 2, 3, 3, 6, 5)
+    strength = {'brightness': 0.4, 'contrast': 0.4, 'saturation': 0.4, 'hue': 0.1}
+    composed = colour_jitter(images, strength, torch.Generator().manual_seed(5))
+    stepwise = one_adjustment_after_another(images, strength, torch.Generator().manual_seed(5))
+    torch.testing.assert_close(composed, stepwise, atol=1e-5, rtol=0)
+    assert (composed - images).abs().max() > 0.05

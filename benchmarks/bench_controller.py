@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Controller speed: load_policy(...).step latency (paper-size and small DECISION) against the FLOP floor
-measured in the same run, training frames per second, and replay speed against real time.
+measured in the same run, training frames per second (and the share of a batch's time that its colour jitter
+takes), and replay speed against real time.
 
 Usage: python benchmarks/bench_controller.py [--threads 1 2] [--steps 40] [--json]
 Latency is measured for each thread count; on a shared, loaded CPU one thread is far faster than two
@@ -23,6 +24,7 @@ import numpy as np
 import torch
 
 from intentionnet_controller import load_policy
+from intentionnet_controller.augment import colour_jitter
 from intentionnet_controller.checkpoint import checkpoint_dict, save_checkpoint
 from intentionnet_controller.config import load_config
 from intentionnet_controller.dataset import build_dataset
@@ -79,6 +81,20 @@ def training_and_replay(folder: Path, seconds: float) -> dict:
             'replay_frames_per_s': result['frames'] / result['wall_seconds']}
 
 
+def jitter_ms(config: Path, repeats: int = 3) -> float:
+    """Median ms of colour jitter on one training batch (batch x sequence x cameras x 3 x size x size)."""
+    cfg = load_config(config)
+    training, size = cfg['training'], cfg['model']['image_size']
+    images = torch.rand(training['batch_size'], training['sequence_length'], len(cfg['model']['cameras']), 3, size,
+                        size)
+    times = []
+    for _ in range(repeats):
+        started = time.perf_counter()
+        colour_jitter(images, training['colour_jitter'])
+        times.append((time.perf_counter() - started) * 1000)
+    return statistics.median(times)
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--threads', type=int, nargs='+', default=[1, 2], help='torch thread counts to time')
@@ -102,6 +118,10 @@ def main() -> int:
                 figures['latency'][f'{name}_{threads}t'] = latency
         torch.set_num_threads(1)
         figures.update(training_and_replay(folder, args.train_seconds))
+        small = load_config(CONFIGS['small'])['training']
+        figures['jitter_ms_per_batch'] = jitter_ms(CONFIGS['small'])
+        batch_ms = small['batch_size'] * small['sequence_length'] / figures['train_frames_per_s'] * 1000
+        figures['jitter_share_of_batch'] = figures['jitter_ms_per_batch'] / batch_ms
     figures['load_average_after'] = os.getloadavg()[0]
     if args.json:
         print(json.dumps(figures, indent=2))
@@ -113,7 +133,8 @@ def main() -> int:
               f'{f["ms_median_from_640x480"]:.2f} ms from 640x480 frames; {f["gflop"]:.2f} GFLOP at '
               f'{f["matmul_gflops"]:.0f} GFLOP/s matmul: floor {f["floor_ms"]:.2f} ms, '
               f'ratio {f["ratio_to_floor"]:.2f}x')
-    print(f'training (small, TBPTT, 1 thread): {figures["train_frames_per_s"]:.0f} frames/s')
+    print(f'training (small, TBPTT, 1 thread): {figures["train_frames_per_s"]:.0f} frames/s; colour jitter '
+          f'{figures["jitter_ms_per_batch"]:.0f} ms per batch, {figures["jitter_share_of_batch"]:.0%} of its time')
     print(f'replay (small, 1 thread): {figures["replay_frames_per_s"]:.0f} frames/s, '
           f'{figures["replay_speed_vs_real_time"]:.1f}x real time')
     return 0

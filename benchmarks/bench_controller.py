@@ -134,7 +134,7 @@ def main() -> int:
               f'{f["matmul_gflops"]:.0f} GFLOP/s matmul: floor {f["floor_ms"]:.2f} ms, '
               f'ratio {f["ratio_to_floor"]:.2f}x')
     print(f'training (small, TBPTT, 1 thread): {figures["train_frames_per_s"]:.0f} frames/s; colour jitter '
-          f'{figures["jitter_ms_per_batch"]:.0f} ms per batch, {figures["jitter_share_of_batch"]:.0%} of its time')
+          f'{figures["jitter_ms_per_batch"]:.0f} ms per batch, {figures["jitter_share_of_batch"]:.1%} of its time')
     print(f'replay (small, 1 thread): {figures["replay_frames_per_s"]:.0f} frames/s, '
           f'{figures["replay_speed_vs_real_time"]:.1f}x real time')
     return 0

@@ -81,9 +81,8 @@ def training_and_replay(folder: Path, seconds: float) -> dict:
             'replay_frames_per_s': result['frames'] / result['wall_seconds']}
 
 
-def jitter_ms(config: Path, repeats: int = 3) -> float:
+def jitter_ms(cfg: dict, repeats: int = 3) -> float:
     """Median ms of colour jitter on one training batch (batch x sequence x cameras x 3 x size x size)."""
-    cfg = load_config(config)
     training, size = cfg['training'], cfg['model']['image_size']
     images = torch.rand(training['batch_size'], training['sequence_length'], len(cfg['model']['cameras']), 3, size,
                         size)
@@ -118,9 +117,10 @@ def main() -> int:
                 figures['latency'][f'{name}_{threads}t'] = latency
         torch.set_num_threads(1)
         figures.update(training_and_replay(folder, args.train_seconds))
-        small = load_config(CONFIGS['small'])['training']
-        figures['jitter_ms_per_batch'] = jitter_ms(CONFIGS['small'])
-        batch_ms = small['batch_size'] * small['sequence_length'] / figures['train_frames_per_s'] * 1000
+        small = load_config(CONFIGS['small'])
+        figures['jitter_ms_per_batch'] = jitter_ms(small)
+        batch_ms = small['training']['batch_size'] * small['training']['sequence_length'] \
+            / figures['train_frames_per_s'] * 1000
         figures['jitter_share_of_batch'] = figures['jitter_ms_per_batch'] / batch_ms
     figures['load_average_after'] = os.getloadavg()[0]
     if args.json:

@@ -63,8 +63,17 @@ def mirror(images: Tensor, intention: Tensor, command: Tensor, which: Tensor, ca
     return images, intention, command
 
 
-RGB_TO_YIQ = torch.tensor([[0.299, 0.587, 0.114], [0.596, -0.274, -0.322], [0.211, -0.523, 0.312]])
+_RGB_TO_YIQ = torch.tensor([[0.299, 0.587, 0.114], [0.596, -0.274, -0.322], [0.211, -0.523, 0.312]])
 LUMA_WEIGHTS = torch.tensor([0.299, 0.587, 0.114])
+
+
+def hue_rotation(angle: Tensor) -> Tensor:
+    """(B,) radians -> (B, 3, 3) RGB matrices turning the hue: a rotation of the chroma plane of YIQ, luma kept."""
+    rotation = torch.zeros(angle.shape[0], 3, 3)
+    rotation[:, 0, 0] = 1
+    rotation[:, 1, 1], rotation[:, 1, 2] = torch.cos(angle), -torch.sin(angle)
+    rotation[:, 2, 1], rotation[:, 2, 2] = torch.sin(angle), torch.cos(angle)
+    return torch.linalg.inv(_RGB_TO_YIQ) @ rotation @ _RGB_TO_YIQ
 
 
 def colour_jitter(images: Tensor, strength: dict[str, float], generator: torch.Generator | None = None) -> Tensor:
@@ -82,16 +91,11 @@ def colour_jitter(images: Tensor, strength: dict[str, float], generator: torch.G
     # Saturation: s x + (1 - s) luma(x), luma(x) = grey . x on every channel.
     matrix = saturation.view(b, 1, 1) * torch.eye(3) + (1 - saturation).view(b, 1, 1) * LUMA_WEIGHTS.expand(3, 3)
     if strength['hue'] > 0:
-        angle = (torch.rand(b, generator=generator) * 2 - 1) * strength['hue'] * 2 * math.pi
-        cos, sin = torch.cos(angle), torch.sin(angle)
-        rotation = torch.zeros(b, 3, 3)
-        rotation[:, 0, 0] = 1
-        rotation[:, 1, 1], rotation[:, 1, 2], rotation[:, 2, 1], rotation[:, 2, 2] = cos, -sin, sin, cos
-        matrix = torch.linalg.inv(RGB_TO_YIQ) @ rotation @ RGB_TO_YIQ @ matrix
+        matrix = hue_rotation((torch.rand(b, generator=generator) * 2 - 1) * strength['hue'] * 2 * math.pi) @ matrix
     # Brightness scales, contrast c maps x to c x + (1 - c) mean; the later steps carry that offset through.
+    matrix, scale, shift = (v.to(images) for v in (matrix, brightness * contrast, (1 - contrast) * brightness))
     mean_grey = images.mean((-1, -2)) @ LUMA_WEIGHTS.to(images)
-    offset = ((1 - contrast) * brightness).view(b, 1, 1, 1).to(images) * mean_grey[..., None] \
-        * matrix.sum(-1).view(b, 1, 1, 3).to(images)
-    matrix = ((brightness * contrast).view(b, 1, 1) * matrix).to(images)
-    x = (matrix.view(b, 1, 3, 3) @ images.reshape(b, -1, 3, images.shape[-2] * images.shape[-1])).view_as(images)
+    offset = shift.view(b, 1, 1, 1) * mean_grey[..., None] * matrix.sum(-1).view(b, 1, 1, 3)
+    pixels = images.reshape(b, -1, 3, images.shape[-2] * images.shape[-1])
+    x = ((scale.view(b, 1, 1) * matrix).unsqueeze(1) @ pixels).view_as(images)
     return (x + offset[..., None, None]).clamp_(0, 1)

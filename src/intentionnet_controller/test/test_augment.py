@@ -9,9 +9,9 @@ import torch
 
 from intentionnet_controller.augment import (
     LUMA_WEIGHTS,
-    RGB_TO_YIQ,
     balanced_selection,
     colour_jitter,
+    hue_rotation,
     mirror,
     mirror_table,
     window_classes,
@@ -73,12 +73,7 @@ def one_adjustment_after_another(images: torch.Tensor, strength: dict[str, float
     luma = (x * grey).sum(3, keepdim=True)
     x = (x - luma) * draw(strength['saturation']) + luma
     angle = (torch.rand(b, generator=generator) * 2 - 1) * strength['hue'] * 2 * math.pi
-    rotation = torch.zeros(b, 3, 3)
-    rotation[:, 0, 0] = 1
-    rotation[:, 1, 1], rotation[:, 1, 2] = torch.cos(angle), -torch.sin(angle)
-    rotation[:, 2, 1], rotation[:, 2, 2] = torch.sin(angle), torch.cos(angle)
-    return torch.einsum('bij,btcjhw->btcihw', torch.linalg.inv(RGB_TO_YIQ) @ rotation @ RGB_TO_YIQ, x).clamp(0, 1)
-
+    return torch.einsum('bij,btcjhw->btcihw', hue_rotation(angle), x).clamp(0, 1)
 
 def test_colour_jitter_composes_its_four_adjustments_exactly():
     images = torch.rand(4, 2, 3, 3, 6, 5)

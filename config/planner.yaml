@@ -28,3 +28,6 @@
     off_route_distance_m: 3.0       # farther than this from the route on a floor plan counts as off route
     off_route_distance_gps_m: 12.0  # farther than this from the route on the GPS layer counts as off route
     off_route_updates: 20           # this many off-route poses in a row ask for a replan (~2 s at 10 Hz)
+    turn_round_deg: 100.0           # left / right towards the route when it lies farther than this off the heading (180: never)
+    turn_round_done_deg: 45.0       # and until it lies within this of the heading again
+    turn_round_lookahead_m: 1.5     # the route point that heading is measured to lies this far ahead of the progress

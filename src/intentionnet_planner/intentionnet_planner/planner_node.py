@@ -26,7 +26,8 @@ from intentionnet_planner.intentions.session import PlannerSession
 from intentionnet_planner.maplite import Place, load_site, parse_place
 from intentionnet_planner.search.config import FIELD_HELP, NODE_PARAMETERS, PlannerConfig
 
-_RANGES = {'turn_threshold_deg': (1.0, 179.0), 'off_route_updates': (1, 1000)}
+_RANGES = {'turn_threshold_deg': (1.0, 179.0), 'off_route_updates': (1, 1000), 'turn_round_deg': (1.0, 180.0),
+           'turn_round_done_deg': (1.0, 180.0)}
 PARAMS = {name: Param(default, description, low, high)
           for name, (default, description, low, high) in NODE_PARAMETERS.items()}
 PARAMS.update({item.name: Param(item.default, FIELD_HELP[item.name], *_RANGES.get(item.name, (0.0, 1e4)))

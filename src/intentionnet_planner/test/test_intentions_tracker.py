@@ -62,6 +62,26 @@ def test_off_route_after_enough_poses_away_and_back_on_route_clears_it():
     assert [tracker.update('other_map', 4.0, 1.2).off_route for _ in range(3)][-1]
 
 
+def test_a_robot_facing_away_from_the_route_is_told_to_turn_round_towards_it_until_it_faces_it():
+    config = PlannerConfig(turn_round_deg=100.0, turn_round_done_deg=45.0)
+    route = route_on_map(corridor_map(L_CORRIDOR), (1, 1), (19, 19), config)
+    tracker = IntentionTracker(route, config)
+    assert tracker.update('corridors', 3.0, 1.0, 0.0).word == 'forward'
+    assert tracker.update('corridors', 3.0, 1.0).word == 'forward'           # heading unknown: never turns round
+    said = [tracker.update('corridors', 3.0, 1.0, np.radians(yaw)) for yaw in (170, 120, 60, 40, 30)]
+    assert [(s.word, s.turning_round) for s in said] == [('right', True)] * 3 + [('forward', False)] * 2
+    said = [tracker.update('corridors', 3.0, 1.0, np.radians(yaw)).word for yaw in (-150, 170, 160)]
+    assert said == ['left'] * 3       # the side chosen holds when the route passes right behind the robot
+    tracker = IntentionTracker(route, config)
+    for x, y in walk(np.array([[1, 1], [19, 1], [19, 19]], float)):
+        tracker.update('corridors', x, y, np.pi / 2)
+    assert tracker.update('corridors', 19.0, 19.0, -np.pi / 2).word == 'stop'   # at the goal stop is never replaced
+    never = PlannerConfig(turn_round_deg=180.0)
+    assert IntentionTracker(route, never).update('corridors', 3.0, 1.0, np.pi - 0.01).word == 'forward'
+    with pytest.raises(ValueError, match='turn_round_done_deg'):
+        PlannerConfig.from_mapping({'turn_round_done_deg': 120.0})
+
+
 def two_floor_route(config: PlannerConfig):
     """East 10 m on floor 1 to the stairs, north 10 m on floor 2 from its stairs."""
     segments = [RouteSegment('f1', 'intra', np.array([[0, 0], [10, 0]], float), None, 'f1_stairs'),

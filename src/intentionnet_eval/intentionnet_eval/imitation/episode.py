@@ -214,7 +214,7 @@ class Episode:
         while self.sim.time < limit_s:
             _, pose, _ = self.sim.ground_truth()
             estimate = localiser.estimate() if localiser else pose
-            state = tracker.update(layer, estimate.x, estimate.y)
+            state = tracker.update(layer, estimate.x, estimate.y, estimate.yaw)
             course.update(np.array([estimate.x, estimate.y]))
             if state.off_route and s.replan and self.sim.time - last_replan >= s.replan_interval_s:
                 last_replan = self.sim.time
@@ -225,7 +225,7 @@ class Episode:
                     expert.follow(following)
                     monitor.follow(following)
                     log.replans += 1
-                    state = tracker.update(layer, estimate.x, estimate.y)
+                    state = tracker.update(layer, estimate.x, estimate.y, estimate.yaw)
             word = state.word
             finish.update(pose, expert)
             label = (0.0, 0.0) if finish.standing else expert.command(pose, dt)

@@ -232,7 +232,7 @@ def run_trial(sim, planner: PlannerSide, reference: Sequence[ReferenceLeg], star
             reached = True
             break
         layer, pose = localisation.estimate(sim)
-        word = tracker.update(layer, pose.x, pose.y).word
+        word = tracker.update(layer, pose.x, pose.y, pose.yaw).word
         obs = _observe(sim, planner, driver.needs, settings, layer, pose, word, tracker.leg.path, log, dt)
         linear, angular = driver.act(obs)
         for agent in agents:

@@ -73,7 +73,7 @@ class PlannerSession:
         self.route, self.tracker, self.state = route, IntentionTracker(route, self.config), None
         self.replans += 1
         if self.pose is not None:
-            self.state = self.tracker.update(self.layer, self.pose.x, self.pose.y)
+            self.state = self.tracker.update(self.layer, self.pose.x, self.pose.y, self.pose.yaw)
         return route
 
     def update_pose(self, layer: str, pose: Pose2D) -> PoseUpdate:
@@ -91,7 +91,7 @@ class PlannerSession:
             if self.goal is not None:
                 self.replan()
             return PoseUpdate(self.state, None, False)
-        self.state = self.tracker.update(layer, pose.x, pose.y)
+        self.state = self.tracker.update(layer, pose.x, pose.y, pose.yaw)
         crossing = None
         if self.state.crossed_exit is not None:
             self.last_crossed = self.state.crossed_exit

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from intentionnet_planner.intentions.dlm import FORWARD, STOP, Intention
-from intentionnet_planner.intentions.polyline import heading_at, project
+from intentionnet_planner.intentions.dlm import FORWARD, LEFT, RIGHT, STOP, Intention
+from intentionnet_planner.intentions.polyline import heading_at, point_at, project
 from intentionnet_planner.search.config import UTM, PlannerConfig
 
 if TYPE_CHECKING:
@@ -29,6 +30,7 @@ class TrackerState:
     off_route: bool
     distance_to_route_m: float
     intention: Intention | None
+    turning_round: bool = False   # the word is left / right because the robot faces away from the route
 
 
 class IntentionTracker:
@@ -41,6 +43,7 @@ class IntentionTracker:
         self.s_leg = 0.0
         self.off_route_count = 0
         self._distance = 0.0
+        self._turn_round_word: str | None = None
 
     @property
     def leg(self) -> Leg:
@@ -57,8 +60,8 @@ class IntentionTracker:
         """Whether the goal is reached."""
         return self.route.length_m - self.progress_m <= self.config.goal_radius_m
 
-    def update(self, layer: str, x: float, y: float) -> TrackerState:
-        """Take one localised pose (layer = map id or utm) and say what to do now."""
+    def update(self, layer: str, x: float, y: float, yaw: float | None = None) -> TrackerState:
+        """Take one localised pose (layer = map id or utm; yaw None: heading unknown) and say what to do now."""
         crossed = None
         if layer != self.leg.layer:
             crossed = self._enter_next_leg_on(layer)
@@ -70,6 +73,7 @@ class IntentionTracker:
                 crossed = self.leg.entry_exit
         elif not self._previous_layer(layer):
             self.off_route_count += 1  # a layer the route does not go through now
+        self._turn_round_word = self._turn_round(layer, x, y, yaw)
         return self._state(crossed)
 
     def exit_heading(self) -> float:
@@ -101,6 +105,26 @@ class IntentionTracker:
         self.off_route_count = 0
         self.s_leg = max(self.s_leg, s)
 
+    def _turn_round(self, layer: str, x: float, y: float, yaw: float | None) -> str | None:
+        """left / right towards the route while the robot faces away from it, as an operator would press them.
+
+        After a missed turn the way back (or a replanned route) starts behind the robot, where no DLM word points;
+        told forward it would walk on. The turn starts beyond turn_round_deg and holds until the route lies within
+        turn_round_done_deg of the heading.
+        """
+        if yaw is None or layer != self.leg.layer or self.finished:
+            return None
+        leg = self.leg
+        ahead_x, ahead_y = point_at(leg.control, leg.control_s, self.s_leg + self.config.turn_round_lookahead_m)
+        if math.hypot(ahead_x - x, ahead_y - y) < 1e-6:
+            return self._turn_round_word
+        off = math.remainder(math.atan2(ahead_y - y, ahead_x - x) - yaw, math.tau)
+        if self._turn_round_word:   # keep the side chosen, so a route right behind cannot make it dither
+            return self._turn_round_word if abs(off) > math.radians(self.config.turn_round_done_deg) else None
+        if abs(off) <= math.radians(self.config.turn_round_deg):
+            return None
+        return LEFT if off > 0 else RIGHT
+
     def _exit_reached(self) -> bool:
         """The leg's closing Exit is passed when progress is within exit_reach_m of it."""
         return (self.leg_index + 1 < len(self.route.legs)
@@ -120,8 +144,9 @@ class IntentionTracker:
     def _state(self, crossed: str | None) -> TrackerState:
         """Assemble the answer for the current progress."""
         intention = self.route.intentions[-1] if self.finished else self._active_intention()
+        word = self._turn_round_word or (intention.word if intention else FORWARD)
         return TrackerState(
-            word=intention.word if intention else FORWARD,
+            word=word,
             progress_m=self.progress_m,
             distance_left_m=max(self.route.length_m - self.progress_m, 0.0),
             segment_index=self.leg.segment_at(self.s_leg),
@@ -130,4 +155,5 @@ class IntentionTracker:
             off_route=self.off_route_count >= self.config.off_route_updates,
             distance_to_route_m=self._distance,
             intention=intention,
+            turning_round=self._turn_round_word is not None,
         )

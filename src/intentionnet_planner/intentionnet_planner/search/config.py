@@ -11,6 +11,8 @@ UTM = 'utm'  # the layer name of the GPS map layer (poses in UTM metres); floor 
 # trained under, so it is recorded with the data and checked before a checkpoint is driven.
 INTENTION_RULE_KEYS = ('rdp_tolerance_m', 'turn_threshold_deg', 'min_influence_radius_m', 'max_influence_radius_m',
                        'turn_merge_m', 'end_trim_m', 'turn_lookahead_m', 'goal_radius_m')
+# Turning round (turn_round_*) is not part of the rule: it never moves a turn along the route, it only speaks
+# where the route gives no word (the robot faces away from it), and any controller obeys left / right there.
 
 
 @dataclass(frozen=True)
@@ -32,6 +34,9 @@ class PlannerConfig:
     off_route_distance_m: float = 3.0
     off_route_distance_gps_m: float = 12.0
     off_route_updates: int = 20
+    turn_round_deg: float = 100.0
+    turn_round_done_deg: float = 45.0
+    turn_round_lookahead_m: float = 1.5
 
     @property
     def influence_radius_range(self) -> tuple[float, float]:
@@ -90,6 +95,9 @@ class PlannerConfig:
                              f'"min_influence_radius_m" ({self.min_influence_radius_m})')
         if not 0 < self.turn_threshold_deg < 180:
             raise ValueError(f'{source}: "turn_threshold_deg" must lie in (0, 180), got {self.turn_threshold_deg}')
+        if not 0 < self.turn_round_done_deg <= self.turn_round_deg <= 180:
+            raise ValueError(f'{source}: "turn_round_done_deg" ({self.turn_round_done_deg}) and "turn_round_deg" '
+                             f'({self.turn_round_deg}) must satisfy 0 < done <= start <= 180')
 
 
 _POSITIVE = {'rdp_tolerance_m', 'turn_threshold_deg', 'progress_window_m', 'off_route_distance_m',
@@ -112,6 +120,9 @@ FIELD_HELP = {
     'off_route_distance_m': 'farther than this from the route on a floor plan counts as off route',
     'off_route_distance_gps_m': 'farther than this from the route on the GPS layer counts as off route',
     'off_route_updates': 'this many off-route poses in a row ask for a replan',
+    'turn_round_deg': 'left / right towards the route when it lies farther than this off the heading (180: never)',
+    'turn_round_done_deg': 'and until it lies within this of the heading again',
+    'turn_round_lookahead_m': 'the route point that heading is measured to lies this far ahead of the progress',
 }
 
 # The planner node's own parameters (besides the PlannerConfig fields): default, description, range.

@@ -51,6 +51,10 @@ def test_leaving_the_route_asks_for_a_replan_that_starts_where_the_robot_is(site
     route = session.replan()
     assert math.dist(route.legs[0].control[0], (12.0, 10.0)) < 0.5 and session.replans == 2
     assert not session.update_pose('lab_l1', Pose2D(12.0, 10.0, 0.0)).off_route
+    (x0, y0), (x1, y1) = route.legs[0].control[:2]
+    away = math.atan2(y0 - y1, x0 - x1)     # the way out of the room lies behind the robot: it is told to turn round
+    session.update_pose('lab_l1', Pose2D(12.0, 10.0, away))
+    assert session.word in ('left', 'right') and session.status_values()['turning_round']
 
 
 def test_walking_the_route_crosses_exits_in_order_and_learns_the_exit_to_exit_distance(site, tmp_path):

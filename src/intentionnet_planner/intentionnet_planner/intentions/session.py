@@ -187,6 +187,7 @@ class PlannerSession:
             'active_layer': state.layer if state else (self.layer or ''),
             'pose_layer': self.layer or '',
             'intention': self.word,
+            'turning_round': bool(state and state.turning_round),
             'distance_left_m': f'{state.distance_left_m:.1f}' if state else '',
             'progress_m': f'{state.progress_m:.1f}' if state else '',
             'route_length_m': f'{self.route.length_m:.1f}' if self.route else '',

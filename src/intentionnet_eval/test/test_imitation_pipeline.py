@@ -175,6 +175,10 @@ def test_dagger_goes_on_from_an_earlier_run_with_its_own_round_numbers(demonstra
     assert not (tmp_path / 'later' / 'round_2' / 'evaluation.json').exists()
     assert (tmp_path / 'later' / 'round_3' / 'evaluation.json').is_file()
     assert evaluation_key(checkpoint, {**plan, 'eval_episodes': 2}, config[1]) != evaluated['evaluation_key']
+    default_round = {**config[1], 'planner': {**config[1]['planner'], 'turn_round_deg': PlannerConfig().turn_round_deg}}
+    assert evaluation_key(checkpoint, plan, default_round) == evaluated['evaluation_key']   # planner settings resolved
+    assert evaluation_key(checkpoint, plan, {**default_round, 'planner': {'turn_round_deg': 150.0}}) != \
+        evaluated['evaluation_key']
     # Evaluated on other worlds, the earlier checkpoint is driven again and its episodes kept in its round's folder.
     other = run_dagger(config[1], {**plan, 'first_round': 2, 'eval_worlds': parse_world_spec('corridors:1@11')}, bags,
                        tmp_path / 'other', checkpoint, progress=False)

@@ -176,9 +176,13 @@ def run_dagger(config: dict[str, Any], plan: dict[str, Any], bags: list[Path], o
 
 
 def evaluation_key(checkpoint: Path, plan: dict[str, Any], config: dict[str, Any]) -> str:
-    """What a closed-loop evaluation depends on: the checkpoint's bytes, the worlds and every episode setting."""
+    """What a closed-loop evaluation depends on: the checkpoint's bytes, the worlds and every episode setting (the
+    planner's as resolved, so a changed default counts too)."""
+    from intentionnet_planner.search.config import PlannerConfig
+
     setup = {'worlds': [source.name for source in plan['eval_worlds']], 'episodes_per_world': plan['eval_episodes'],
-             **{section: config[section] for section in ('evaluate', 'sim', 'episode', 'expert', 'planner', 'routes')}}
+             'planner': PlannerConfig.from_mapping(config['planner'], 'planner').to_dict(),
+             **{section: config[section] for section in ('evaluate', 'sim', 'episode', 'expert', 'routes')}}
     digest = hashlib.sha256(Path(checkpoint).read_bytes())
     digest.update(json.dumps(setup, sort_keys=True, default=str).encode())
     return digest.hexdigest()

@@ -31,3 +31,12 @@ def test_messages_flow_between_processes_and_nodes_exit_cleanly(stop_signal):
     finally:
         node.destroy_node()
         rclpy.shutdown()
+
+
+def test_a_failing_test_shows_what_its_nodes_printed_and_leaves_no_log(capsys):
+    script = 'import sys, time; print("relay lost its input", file=sys.stderr, flush=True); time.sleep(30)'
+    with pytest.raises(AssertionError), node_processes([sys.executable, '-c', script]) as (node,):
+        wait_for(lambda: 'lost' in node.log_path.read_text(), 10.0, 'the node to print')
+        raise AssertionError('the test failed')
+    assert 'relay lost its input' in capsys.readouterr().err
+    assert not node.log_path.exists()

@@ -7,6 +7,7 @@ import fcntl
 import os
 import signal
 import subprocess
+import sys
 import tempfile
 import time
 from collections.abc import Callable, Iterator
@@ -77,9 +78,11 @@ class RecorderCounts:
 class NodeProcess:
     """A node started as its own process, stopped with SIGINT, killed if it will not stop."""
 
-    def __init__(self, command: list[str], env: dict[str, str] | None = None, log: Path | None = None):
+    def __init__(self, command: list[str], env: dict[str, str] | None = None):
         self.command = command
-        self._log_handle = open(log, 'w') if log else subprocess.DEVNULL  # noqa: SIM115 - closed in stop()
+        handle, name = tempfile.mkstemp(prefix='node-', suffix='.log')
+        self.log_path = Path(name)
+        self._log_handle = os.fdopen(handle, 'w')   # closed in stop(); the test shows it when it fails
         self.process = subprocess.Popen(
             command, env={**os.environ, **(env or {})}, stdout=self._log_handle,
             stderr=subprocess.STDOUT, start_new_session=True)
@@ -93,19 +96,30 @@ class NodeProcess:
             except subprocess.TimeoutExpired:
                 os.killpg(self.process.pid, signal.SIGKILL)
                 self.process.wait()
-        if self._log_handle is not subprocess.DEVNULL:
-            self._log_handle.close()
+        self._log_handle.close()
         return self.process.returncode
+
+    def output_tail(self, lines: int = 40) -> str:
+        """The last lines the node printed (its log and any traceback)."""
+        return '\n'.join(self.log_path.read_text(errors='replace').splitlines()[-lines:])
 
 
 @contextmanager
 def node_processes(*commands: list[str], env: dict[str, str] | None = None) -> Iterator[list[NodeProcess]]:
-    """Start several node processes and always stop them, even when the test fails."""
-    started = []
+    """Start several node processes and always stop them, even when the test fails (then print what each said)."""
+    started: list[NodeProcess] = []
+    failed = False
     try:
         for command in commands:
             started.append(NodeProcess(command, env))
         yield started
+    except BaseException:
+        failed = True
+        raise
     finally:
         for process in reversed(started):
             process.stop()
+        for process in started:
+            if failed:
+                print(f'--- {" ".join(process.command)}: last lines ---\n{process.output_tail()}', file=sys.stderr)
+            process.log_path.unlink(missing_ok=True)

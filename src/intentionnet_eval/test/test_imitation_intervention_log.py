@@ -84,6 +84,7 @@ def test_each_intervention_has_an_entry_saying_why(result):
     assert result['interventions'] > 0 and len(events) == result['interventions']
     assert {e['cause'] for e in events} <= {'wall', 'stuck'} | {e['cause'] for e in events if '_' in e['cause']}
     assert all(e['word'] in ('forward', 'left', 'right', 'stop') for e in events)
+    assert all(e['word'] in ('left', 'right') for e in events if e['turning_round'])   # told to face the route
     assert all(e['linear_mps'] == 0.8 and e['angular_radps'] == 0.0 for e in events)
     progress = [e['route_s_m'] for e in events]
     assert progress == sorted(progress) and all(e['route_clearance_m'] > 0.0 for e in events)

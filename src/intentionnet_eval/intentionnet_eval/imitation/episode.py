@@ -13,7 +13,7 @@ import math
 import time
 from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -24,6 +24,9 @@ from intentionnet_eval.imitation.routes import RoutePlan, RouteSampler
 from intentionnet_eval.imitation.worlds import World
 from intentionnet_eval.intervention import InterventionPolicy, reached
 from intentionnet_eval.suites.drivers import BaselineDriver, Observation, scan_of
+
+if TYPE_CHECKING:
+    from intentionnet_planner.intentions.tracker import TrackerState
 
 DRIVERS = ('expert', 'policy', 'mixture', 'baseline')
 TELEPORT_GAP_S = 1.0       # recorded time skips this much at an intervention, so datasets split there
@@ -254,7 +257,7 @@ class Episode:
                                                                     lost)
             if reset_pose is not None:
                 watch.restart()
-                log.events.append(self._event(info, word, executed, expert, strayed, lost))
+                log.events.append(self._event(info, state, executed, expert, strayed, lost))
                 # Back onto the route just ahead of the progress made (the monitor's global nearest point
                 # could jump to a later stretch that passes close by, skipping part of the route).
                 resume_s = expert.progress_m + s.intervention.resume_ahead(lost)
@@ -269,7 +272,7 @@ class Episode:
         return log.result(self.world.name, route, monitor.count, self.sim.time, time.monotonic() - wall_start,
                           reached=finish.reached)
 
-    def _event(self, info, word: str, executed: tuple[float, float], expert: ExpertDriver,
+    def _event(self, info, state: TrackerState, executed: tuple[float, float], expert: ExpertDriver,
                strayed: bool, lost: bool) -> dict[str, Any]:
         """Why the operator stepped in (a contact, straying off the path, getting no closer, being stuck), and what
         the robot was told and doing."""
@@ -279,7 +282,8 @@ class Episode:
                  else 'stuck')
         obstacle = self.sim.world.obstacles.get(cause)
         return {'t': round(info.time, 1), 'x': round(info.pose.x, 2), 'y': round(info.pose.y, 2),
-                'cause': cause, 'kind': obstacle.kind if obstacle else cause, 'word': word,
+                'cause': cause, 'kind': obstacle.kind if obstacle else cause, 'word': state.word,
+                'turning_round': state.turning_round,
                 'linear_mps': round(float(executed[0]), 2), 'angular_radps': round(float(executed[1]), 2),
                 'route_s_m': round(expert.progress_m, 1),
                 'off_route_m': round(math.hypot(info.pose.x - on_route.x, info.pose.y - on_route.y), 2),

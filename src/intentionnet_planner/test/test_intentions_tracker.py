@@ -1,4 +1,5 @@
-"""The intention tracker: turns issued ahead, monotone windowed progress, Exit crossings, off-route detection."""
+"""The intention tracker: turns issued ahead, monotone windowed progress, Exit crossings, off-route detection,
+turning round towards the route."""
 
 import numpy as np
 import pytest

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import math
 import sys
 import time
 from pathlib import Path
@@ -42,14 +43,17 @@ def metrics(recorded: np.ndarray, predicted: np.ndarray) -> dict[str, Any]:
 
 def replay(bag: str | Path, checkpoint: str | Path, stride: int | None = None, config: str | Path | None = None,
            progress: bool = True) -> tuple[dict[str, Any], list[dict[str, Any]]]:
-    """Step the policy over every synchronised frame of the bag in order; memories reset at each gap."""
+    """Run every synchronised frame of the bag, in order, through the controller node's own logic (so `stop` is a
+    standing robot, as on the robot); memories reset at each gap."""
     from tqdm import tqdm
 
     from .bags import decode_frames, index_bag, split_sequences
     from .config import load_config
+    from .controller_core import ControllerCore
     from .policy import load_policy
 
     policy = load_policy(checkpoint)
+    core = ControllerCore(policy, camera_timeout_s=math.inf, intention_timeout_s=0.0)
     dataset_cfg = load_config(config)['dataset']
     if policy.intention_kind == 'lpe' and not dataset_cfg['topics']['lpe']:
         dataset_cfg['topics']['lpe'] = 'intention/lpe'
@@ -66,11 +70,13 @@ def replay(bag: str | Path, checkpoint: str | Path, stride: int | None = None, c
         if i == 0 or run_of[i] != run_of[i - 1]:
             policy.reset()  # a gap: the recording does not continue, neither does the memory
         frame = frames[i]
-        intention = parts['lpe'] if policy.intention_kind == 'lpe' else frame.intention
-        linear, angular = policy.step((parts['left'], parts['center'], parts['right']), intention)
-        rows.append({'stamp_s': frame.time_ns / 1e9, 'sequence': run_of[i], 'intention': frame.intention,
+        stamp_s = frame.time_ns / 1e9
+        core.on_intention(parts['lpe'] if policy.intention_kind == 'lpe' else frame.intention, stamp_s)
+        command = core.on_frame((parts['left'], parts['center'], parts['right']), stamp_s)
+        rows.append({'stamp_s': stamp_s, 'sequence': run_of[i], 'intention': frame.intention,
                      'recorded_linear': frame.linear, 'recorded_angular': frame.angular,
-                     'predicted_linear': linear, 'predicted_angular': angular})
+                     'predicted_linear': command.linear, 'predicted_angular': command.angular,
+                     'zero_reason': command.reason})
         bar.update()
     bar.close()
     wall = time.perf_counter() - started

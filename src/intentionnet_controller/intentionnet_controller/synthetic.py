@@ -38,8 +38,9 @@ def command_at(t: float) -> tuple[str, float, float]:
 
 def write_bag(path: str | Path, seconds: float = 10.0, rate_hz: float = 15.0, size: int = 32,
               storage: str = 'mcap', gap_at_s: float | None = None, skip_topics: tuple[str, ...] = (),
-              lpe: bool = False) -> Path:
-    """Write a ROS 2 bag (rosbags Writer) of a scripted drive; gap_at_s drops one second of all topics."""
+              lpe: bool = False, stop_last_s: float = 0.0) -> Path:
+    """Write a ROS 2 bag (rosbags Writer) of a scripted drive; gap_at_s drops one second of all topics, and the
+    last stop_last_s seconds say `stop` and stand still, as at a goal."""
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore
 
@@ -69,7 +70,7 @@ def write_bag(path: str | Path, seconds: float = 10.0, rate_hz: float = 15.0, si
             if gap_at_s is not None and gap_at_s <= t < gap_at_s + 1.0:
                 continue
             stamp = 10**9 + int(t * 1e9)
-            word, linear, angular = command_at(t)
+            word, linear, angular = command_at(t) if t < seconds - stop_last_s else ('stop', 0.0, 0.0)
             writer.write(dlm, stamp, store.serialize_cdr(string_t(data=word), string_t.__msgtype__))
             for camera, name in enumerate(('left', 'center', 'right')):
                 if name in conns:

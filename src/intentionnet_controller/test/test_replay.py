@@ -28,6 +28,19 @@ def test_replay_reports_per_intention_and_writes_csv_and_png(bag, checkpoint, tm
     assert (tmp_path / 'plot.png').read_bytes()[:4] == b'\x89PNG'
 
 
+def test_replay_stands_still_on_stop_as_the_controller_node_does(checkpoint, tmp_path):
+    from intentionnet_controller.replay import replay
+    from intentionnet_controller.synthetic import write_bag
+
+    bag = write_bag(tmp_path / 'to_goal', seconds=4.0, stop_last_s=1.0)
+    result, rows = replay(bag, checkpoint, progress=False)
+    stopped = [r for r in rows if r['intention'] == 'stop']
+    assert len(stopped) == 15 and len(rows) == 60
+    assert all((r['predicted_linear'], r['predicted_angular'], r['zero_reason']) == (0.0, 0.0, 'stop') for r in stopped)
+    assert all(r['zero_reason'] == '' for r in rows if r['intention'] != 'stop')
+    assert result['per_intention']['stop']['mae_linear_mps'] == 0.0
+
+
 def test_metrics_are_mae_correlation_and_gain():
     recorded = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, -1.0]])
     m = metrics(recorded, recorded * [2.0, 1.0] + [0.0, 0.5])

@@ -75,6 +75,7 @@ def one_adjustment_after_another(images: torch.Tensor, strength: dict[str, float
     angle = (torch.rand(b, generator=generator) * 2 - 1) * strength['hue'] * 2 * math.pi
     return torch.einsum('bij,btcjhw->btcihw', hue_rotation(angle), x).clamp(0, 1)
 
+
 def test_colour_jitter_composes_its_four_adjustments_exactly():
     images = torch.rand(4, 2, 3, 3, 6, 5)
     strength = {'brightness': 0.4, 'contrast': 0.4, 'saturation': 0.4, 'hue': 0.1}

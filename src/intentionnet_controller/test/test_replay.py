@@ -12,7 +12,8 @@ import torch
 from intentionnet_controller.checkpoint import model_from_checkpoint
 from intentionnet_controller.commands import run_export
 from intentionnet_controller.export import flatten_state
-from intentionnet_controller.replay import gain, metrics, run
+from intentionnet_controller.replay import gain, metrics, replay, run
+from intentionnet_controller.synthetic import write_bag
 
 
 def test_replay_reports_per_intention_and_writes_csv_and_png(bag, checkpoint, tmp_path, capsys):
@@ -29,9 +30,6 @@ def test_replay_reports_per_intention_and_writes_csv_and_png(bag, checkpoint, tm
 
 
 def test_replay_stands_still_on_stop_as_the_controller_node_does(checkpoint, tmp_path):
-    from intentionnet_controller.replay import replay
-    from intentionnet_controller.synthetic import write_bag
-
     bag = write_bag(tmp_path / 'to_goal', seconds=4.0, stop_last_s=1.0)
     result, rows = replay(bag, checkpoint, progress=False)
     stopped = [r for r in rows if r['intention'] == 'stop']

@@ -9,19 +9,24 @@ from typing import Any
 
 import numpy as np
 
-from intentionnet_common.geometry import Pose2D
+from intentionnet_common.geometry import Pose2D, wrap_angle
 
 
 @dataclass(frozen=True)
 class InterventionPolicy:
-    """The paper's rule: intervene on a collision, or after `stuck_time_s` without moving; optionally also when the
+    """The paper's rule: intervene on a collision, or after `stuck_time_s` without moving (turning on the spot by
+    `stuck_turn_rad` is moving: the planner tells a robot facing away to turn round); optionally also when the
     robot is lost (see ProgressWatch), and is then led `lost_resume_ahead_m` on. The goal counts as reached within
-    `goal_tolerance_m` of it (see `reached`), by the demo's operator and by the evaluation alike."""
+    `goal_tolerance_m` of it (see `reached`), by the demo's operator and by the evaluation alike. An operator called
+    back to the same spot again and again carries the robot further past it each time (up to lost_resume_ahead_m)."""
 
     stuck_time_s: float = 5.0
     stuck_radius_m: float = 0.3
     resume_ahead_m: float = 0.5
     progress_window_m: float = 15.0
+    stuck_turn_rad: float = 0.5
+    repeat_within_m: float = 3.0      # a reset this near (along the route) where the last one set the robot down
+    #                                   is the same trouble spot: the operator sets it down twice as far on again
     lost_time_s: float = 0.0          # 0: moving without getting closer to the goal is never an intervention
     lost_progress_m: float = 2.0
     lost_resume_ahead_m: float = 5.0
@@ -101,12 +106,15 @@ class InterventionMonitor:
     def __init__(self, planned_xy: np.ndarray, policy: InterventionPolicy | None = None):
         self.policy = policy or InterventionPolicy()
         self.count = 0
-        self._anchor: tuple[float, np.ndarray] | None = None
+        self._anchor: tuple[float, np.ndarray, float] | None = None   # since when, where and facing which way
+        self._last_reset: tuple[float, int] | None = None              # set down where along it, how many in a row
+        self.last_resume_ahead_m = self.policy.resume_ahead_m
         self.follow(planned_xy)
 
     def follow(self, planned_xy: np.ndarray) -> None:
         """Watch against a new planned path (a replan); the count and the stuck clock go on."""
         self.route = RouteProgress(planned_xy, self.policy.progress_window_m)
+        self._last_reset = None   # distances along the old path mean nothing on the new one
 
     @property
     def path(self) -> np.ndarray:
@@ -117,14 +125,26 @@ class InterventionMonitor:
         """Return the reset pose when an intervention is due (`lost`: a ProgressWatch says so), else None."""
         here = np.array([pose.x, pose.y])
         self.route.update(here)
-        if self._anchor is None or np.linalg.norm(here - self._anchor[1]) > self.policy.stuck_radius_m:
-            self._anchor = (time_s, here)
+        if (self._anchor is None or np.linalg.norm(here - self._anchor[1]) > self.policy.stuck_radius_m
+                or abs(wrap_angle(pose.yaw - self._anchor[2])) > self.policy.stuck_turn_rad):
+            self._anchor = (time_s, here, pose.yaw)
         stuck = time_s - self._anchor[0] >= self.policy.stuck_time_s
         if not (collided or stuck or lost):
             return None
         self.count += 1
         self._anchor = None
-        return self.reset_pose(here, self.policy.resume_ahead(lost))
+        self.last_resume_ahead_m = self._resume_ahead(self.route.nearest(here), lost)
+        return self.reset_pose(here, self.last_resume_ahead_m)
+
+    def _resume_ahead(self, s: float, lost: bool) -> float:
+        """The rule's distance on, doubled for every reset in a row near where the robot was last set down, up to
+        lost_resume_ahead_m."""
+        base = self.policy.resume_ahead(lost)
+        again = self._last_reset is not None and abs(s - self._last_reset[0]) <= self.policy.repeat_within_m
+        streak = self._last_reset[1] + 1 if again else 0
+        ahead = max(base, min(base * 2.0 ** streak, self.policy.lost_resume_ahead_m))
+        self._last_reset = (s + ahead, streak)
+        return ahead
 
     def reset_pose(self, here: np.ndarray, ahead_m: float | None = None) -> Pose2D:
         """The nearest point of the planned path (a little ahead of the progress made), facing along it."""

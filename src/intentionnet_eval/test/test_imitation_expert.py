@@ -53,6 +53,47 @@ def test_expert_turns_towards_the_route_and_slows_for_walls():
     assert v_slow < 0.6 * v
 
 
+def test_expert_facing_away_turns_on_the_spot_at_full_rate_on_the_side_it_was_told_or_first_chose():
+    route = np.stack([np.linspace(0, 20, 81), np.zeros(81)], 1)
+    open_space = lambda points: np.full(len(points), 5.0)   # noqa: E731
+
+    def settled(driver, pose, turn_side=0.0):
+        for _ in range(20):
+            command = driver.command(pose, 0.1, turn_side)
+        return command
+
+    facing_away = Pose2D(2.0, 0.0, np.pi - 0.1)      # the route lies just right of straight behind
+    rate = ExpertDriver(route, open_space).config.max_angular_radps
+    assert settled(ExpertDriver(route, open_space), facing_away) == pytest.approx((0.0, -rate), abs=1e-3)
+    assert settled(ExpertDriver(route, open_space), facing_away, 1.0) == pytest.approx((0.0, rate), abs=1e-3)
+    held = ExpertDriver(route, open_space)
+    settled(held, facing_away)
+    _, w = settled(held, Pose2D(2.0, 0.0, -np.pi + 0.1))   # past straight behind: still turning the first way
+    assert w == pytest.approx(-rate, abs=1e-3)
+    v, w = settled(held, Pose2D(2.0, 0.0, 0.3))            # facing the route again: pure pursuit drives on
+    assert v > 0.3 and w < 0.0
+
+
+def test_dart_spins_turn_the_robot_on_the_spot_through_the_configured_angle_and_only_when_asked():
+    config = DartConfig(spin_rate_per_s=0.5)
+    noisy = DartNoise(config, np.random.default_rng(3), scale=1.0)
+    executed = np.array([noisy(0.8, 0.0, 0.1) for _ in range(2000)])
+    spinning = (executed[:, 0] == 0.0) & (np.abs(executed[:, 1]) == config.spin_radps)
+    starts = np.flatnonzero(np.diff(spinning.astype(int)) == 1) + 1
+    ends = np.flatnonzero(np.diff(spinning.astype(int)) == -1) + 1
+    ends = ends[ends > starts[0]]
+    assert len(ends) > 5
+    turned = [np.abs(executed[a:b, 1]).sum() * 0.1 for a, b in zip(starts[:len(ends)], ends, strict=True)]
+    assert min(turned) >= config.spin_min_rad - 0.1 and max(turned) <= config.spin_max_rad + 0.1
+    calm = DartNoise(DartConfig(spin_rate_per_s=0.0), np.random.default_rng(3), scale=1.0)
+    assert not any(calm(0.8, 0.0, 0.1)[0] == 0.0 for _ in range(2000))
+    cramped = DartNoise(config, np.random.default_rng(3), scale=1.0)
+    assert not any(cramped(0.8, 0.0, 0.1, may_spin=False)[0] == 0.0 for _ in range(2000))
+    route = np.stack([np.linspace(0, 20, 81), np.zeros(81)], 1)
+    assert ExpertDriver(route, lambda points: np.full(len(points), 0.9)).room_to_turn(Pose2D(2.0, 0.0, 0.0))
+    assert not ExpertDriver(route, lambda points: np.full(len(points), 0.5)).room_to_turn(Pose2D(2.0, 0.0, 0.0))
+
+
 def person_at(x: float, y: float, radius: float = 0.25):
     """A people_at function for one person standing at (x, y)."""
     return lambda points: np.hypot(points[:, 0] - x, points[:, 1] - y) - radius

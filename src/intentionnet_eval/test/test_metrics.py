@@ -53,6 +53,10 @@ def test_intervention_when_stuck_for_the_policy_time():
     assert monitor.update(5.0, Pose2D(2.05, 0.0, 0.0), collided=False) is not None
     moving = InterventionMonitor(np.array([[0.0, 0.0], [10.0, 0.0]]))
     assert all(moving.update(k * 0.1, Pose2D(0.1 * k, 0.0, 0.0), False) is None for k in range(80))
+    turning_round = InterventionMonitor(np.array([[0.0, 0.0], [10.0, 0.0]]))   # on the spot, as told to
+    assert all(turning_round.update(k * 0.1, Pose2D(2.0, 0.0, 0.09 * k), False) is None for k in range(80))
+    wobbling = InterventionMonitor(np.array([[0.0, 0.0], [10.0, 0.0]]))       # a little to and fro is not
+    assert any(wobbling.update(k * 0.1, Pose2D(2.0, 0.0, 0.3 * np.sin(k)), False) is not None for k in range(80))
 
 
 def test_a_later_stretch_passing_close_by_does_not_capture_the_reset():
@@ -64,6 +68,17 @@ def test_a_later_stretch_passing_close_by_does_not_capture_the_reset():
     reset = monitor.update(2.0, Pose2D(5.0, 0.9, 0.0), collided=True)
     assert reset.y == pytest.approx(0.0) and reset.x == pytest.approx(5.5)
 
+
+def test_an_operator_called_back_to_the_same_spot_carries_the_robot_further_past_it_each_time():
+    monitor = InterventionMonitor(np.array([[0.0, 0.0], [50.0, 0.0]]))   # resume 0.5 m on, lost 5 m
+    x, resumed = 10.0, []
+    for k in range(6):                      # into the same wall just after every reset
+        reset = monitor.update(float(k), Pose2D(x, 0.0, 0.0), collided=True)
+        resumed.append(round(reset.x - x, 3))
+        x = reset.x + 0.2
+    assert resumed == [0.5, 1.0, 2.0, 4.0, 5.0, 5.0]
+    far_on = monitor.update(7.0, Pose2D(x + 10.0, 0.0, 0.0), collided=True)   # a new spot: the rule's 0.5 m
+    assert far_on.x == pytest.approx(x + 10.5) and monitor.last_resume_ahead_m == 0.5
 
 
 def test_moving_without_getting_closer_is_lost_only_when_asked():

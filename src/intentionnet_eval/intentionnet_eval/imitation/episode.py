@@ -231,14 +231,14 @@ class Episode:
                     state = tracker.update(layer, estimate.x, estimate.y, estimate.yaw)
             word = state.word
             finish.update(pose, expert)
-            label = (0.0, 0.0) if finish.standing else expert.command(pose, dt)
+            label = (0.0, 0.0) if finish.standing else expert.command(pose, dt, _turn_side(state))
             needs_images = recorder is not None or (policy is not None and not use_expert and not _is_baseline(policy))
             images = self.sim.render() if needs_images else None
             lpe = self._lpe(estimate, past, following) if (s.record_lpe and needs_images) or _is_lpe(policy) else None
             if s.driver == 'mixture' and int(self.sim.time / s.expert_block_s) != int((self.sim.time - dt) /
                                                                                       s.expert_block_s):
                 use_expert = self.rng.random() < s.expert_share
-            executed = (noise(*label, dt) if use_expert
+            executed = (noise(*label, dt, expert.room_to_turn(pose)) if use_expert
                         else self._act(controller, images, lpe, word, estimate, following, dt))
             if recorder is not None:
                 odom_pose, odom_velocity = self.sim.odometry()
@@ -260,7 +260,7 @@ class Episode:
                 log.events.append(self._event(info, state, executed, expert, strayed, lost))
                 # Back onto the route just ahead of the progress made (the monitor's global nearest point
                 # could jump to a later stretch that passes close by, skipping part of the route).
-                resume_s = expert.progress_m + s.intervention.resume_ahead(lost)
+                resume_s = expert.progress_m + monitor.last_resume_ahead_m
                 reset_pose = self._free_pose(layer, expert.route_pose(resume_s))
                 self.sim.teleport(layer, reset_pose)
                 expert.reset(resume_s)
@@ -337,6 +337,11 @@ class Episode:
         s = self.settings
         return render_lpe(self.world.grid, estimate, np.asarray(past[-200:]).reshape(-1, 2), following,
                           size_px=s.lpe_size_px, width_m=s.lpe_width_m)
+
+
+def _turn_side(state: TrackerState) -> float:
+    """+1 (left) or -1 (right) while the planner tells the robot to turn round, else 0."""
+    return {'left': 1.0, 'right': -1.0}.get(state.word, 0.0) if state.turning_round else 0.0
 
 
 def _off_route_m(pose: Pose2D, expert: ExpertDriver) -> float:

@@ -63,6 +63,7 @@ class ExpertDriver:
         self._people_at = people_at or (lambda points: np.full(len(points), np.inf))
         self._outline = body_outline(*body_m)
         self._command = (0.0, 0.0)
+        self._spin_side = 0.0    # +1 / -1 while turning on the spot: the side is held until it faces the route
         self.follow(route_xy)
 
     def follow(self, route_xy: np.ndarray) -> None:
@@ -88,15 +89,23 @@ class ExpertDriver:
         self.progress_index = int(np.searchsorted(self._s, progress_m))
         self.progress_index = min(self.progress_index, len(self.route) - 1)
         self._command = (0.0, 0.0)
+        self._spin_side = 0.0
+
+    def room_to_turn(self, pose: Pose2D) -> bool:
+        """Whether the body can turn on the spot here and keep its margin from walls (people move: not counted)."""
+        radius = float(np.hypot(*np.abs(self._outline).max(axis=0)))
+        centre = np.array([[pose.x, pose.y]])
+        return float(self._clearance_at(centre)[0]) >= radius + self.config.body_margin_m
 
     def done(self, pose: Pose2D) -> bool:
         """Whether the goal is reached."""
         return bool(np.hypot(pose.x - self.route[-1, 0], pose.y - self.route[-1, 1]) < self.config.goal_tolerance_m)
 
-    def command(self, pose: Pose2D, dt: float) -> tuple[float, float]:
-        """The clean command for this pose: what a careful operator would do now."""
+    def command(self, pose: Pose2D, dt: float, turn_side: float = 0.0) -> tuple[float, float]:
+        """The clean command for this pose: what a careful operator would do now. `turn_side` (+1 left, -1 right) is
+        the planner's word when it tells the robot to turn round: an operator turns the way the button says."""
         self._advance(pose)
-        wanted_v, wanted_w = self._clear_of_walls(pose, *self._pursuit(pose))
+        wanted_v, wanted_w = self._clear_of_walls(pose, *self._pursuit(pose, turn_side))
         return self._smooth(wanted_v, wanted_w, dt)
 
     def _advance(self, pose: Pose2D, window_m: float = 4.0) -> None:
@@ -118,8 +127,9 @@ class ExpertDriver:
         s = float(np.clip(s, 0.0, self._s[-1]))
         return np.array([np.interp(s, self._s, self.route[:, 0]), np.interp(s, self._s, self.route[:, 1])])
 
-    def _pursuit(self, pose: Pose2D) -> tuple[float, float]:
-        """Pure pursuit steering and a speed limited by turns ahead, clearance and the goal."""
+    def _pursuit(self, pose: Pose2D, turn_side: float = 0.0) -> tuple[float, float]:
+        """Pure pursuit steering and a speed limited by turns ahead, clearance and the goal; far off the route's
+        direction, a turn on the spot at full rate (pure pursuit's sin(alpha) would barely turn a robot facing away)."""
         cfg = self.config
         speed = abs(self._command[0])
         lookahead = float(np.clip(cfg.lookahead_min_m + cfg.lookahead_gain_s * speed,
@@ -129,15 +139,15 @@ class ExpertDriver:
         distance_left = max(self.length_m - self.progress_m, 0.0)
         v = min(cfg.cruise_mps * self._turn_factor(), self._clearance_speed(pose),
                 math.sqrt(2.0 * cfg.decel_mps2 * 0.5 * max(distance_left - 0.2, 0.0)))
-        if abs(alpha) > cfg.turn_in_place_rad or self.done(pose):
-            v = 0.0
-        else:
-            v = max(v * math.cos(alpha) ** 2, cfg.min_mps) if distance_left > 0.3 else 0.0
-        v = min(v, self._people_speed(pose))
-        curvature = 2.0 * math.sin(alpha) / lookahead
-        w = max(v, 0.4) * curvature + self._avoidance(pose)
         if self.done(pose):
-            w = 0.0
+            return 0.0, 0.0
+        if abs(alpha) > cfg.turn_in_place_rad:
+            self._spin_side = turn_side or self._spin_side or math.copysign(1.0, alpha)
+            return 0.0, self._spin_side * cfg.max_angular_radps
+        self._spin_side = 0.0
+        v = max(v * math.cos(alpha) ** 2, cfg.min_mps) if distance_left > 0.3 else 0.0
+        v = min(v, self._people_speed(pose))
+        w = max(v, 0.4) * 2.0 * math.sin(alpha) / lookahead + self._avoidance(pose)
         return v, float(np.clip(w, -cfg.max_angular_radps, cfg.max_angular_radps))
 
     def _turn_factor(self) -> float:
@@ -244,7 +254,8 @@ def arc_pose(pose: Pose2D, v: float, w: float, t: float) -> tuple[float, float, 
 
 @dataclass(frozen=True)
 class DartConfig:
-    """Noise on the executed command: an Ornstein-Uhlenbeck wander plus rare strong swerves."""
+    """Noise on the executed command: an Ornstein-Uhlenbeck wander, rare strong swerves and rarer turns on the spot
+    that leave the robot facing away from the route, so the data shows it being told to turn round, and doing so."""
 
     angular_sigma_radps: float = 0.25
     linear_sigma_mps: float = 0.08
@@ -252,6 +263,11 @@ class DartConfig:
     swerve_rate_per_s: float = 0.08
     swerve_radps: float = 0.6
     swerve_duration_s: float = 1.2
+    spin_rate_per_s: float = 0.02         # 0: none
+    spin_radps: float = 0.9
+    spin_min_rad: float = 1.8             # each spin turns a uniform angle in [min, max]
+    spin_max_rad: float = 3.4
+    spin_gap_s: float = 8.0               # after a spin, at least this long to turn back before the next
 
 
 class DartNoise:
@@ -264,12 +280,16 @@ class DartNoise:
         self._state = np.zeros(2)
         self._swerve_left_s = 0.0
         self._swerve_radps = 0.0
+        self._spin_left_s = -math.inf   # seconds of the spin left; negative: how long since the last one
+        self._spin_radps = 0.0
 
-    def __call__(self, linear: float, angular: float, dt: float) -> tuple[float, float]:
-        """The perturbed command to execute."""
+    def __call__(self, linear: float, angular: float, dt: float, may_spin: bool = True) -> tuple[float, float]:
+        """The perturbed command to execute; a spin starts only where `may_spin` (room to turn on the spot)."""
         if self.scale <= 0.0:
             return linear, angular
         cfg = self.config
+        if self._spinning(dt, may_spin):
+            return 0.0, self._spin_radps
         decay = math.exp(-dt / cfg.correlation_s)
         sigma = np.array([cfg.linear_sigma_mps, cfg.angular_sigma_radps]) * self.scale
         self._state = decay * self._state + math.sqrt(1.0 - decay ** 2) * sigma * self.rng.standard_normal(2)
@@ -279,3 +299,13 @@ class DartNoise:
         swerve = self._swerve_radps if self._swerve_left_s > 0.0 else 0.0
         self._swerve_left_s -= dt
         return max(linear + self._state[0], 0.0), angular + self._state[1] + swerve
+
+    def _spinning(self, dt: float, may_start: bool) -> bool:
+        """Whether a turn on the spot overrides the command this step (one starts at spin_rate_per_s)."""
+        cfg = self.config
+        if self._spin_left_s <= -cfg.spin_gap_s and may_start and cfg.spin_rate_per_s > 0.0 \
+                and self.rng.random() < cfg.spin_rate_per_s * dt * self.scale:
+            self._spin_radps = cfg.spin_radps * self.rng.choice([-1.0, 1.0])
+            self._spin_left_s = self.rng.uniform(cfg.spin_min_rad, cfg.spin_max_rad) / cfg.spin_radps
+        self._spin_left_s -= dt
+        return self._spin_left_s > -dt

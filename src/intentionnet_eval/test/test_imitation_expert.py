@@ -92,6 +92,9 @@ def test_dart_spins_turn_the_robot_on_the_spot_through_the_configured_angle_and_
     route = np.stack([np.linspace(0, 20, 81), np.zeros(81)], 1)
     assert ExpertDriver(route, lambda points: np.full(len(points), 0.9)).room_to_turn(Pose2D(2.0, 0.0, 0.0))
     assert not ExpertDriver(route, lambda points: np.full(len(points), 0.5)).room_to_turn(Pose2D(2.0, 0.0, 0.0))
+    open_space = lambda points: np.full(len(points), 5.0)   # noqa: E731
+    assert not ExpertDriver(route, open_space, people_at=person_at(3.0, 1.0)).room_to_turn(Pose2D(2.0, 0.0, 0.0))
+    assert ExpertDriver(route, open_space, people_at=person_at(6.0, 1.0)).room_to_turn(Pose2D(2.0, 0.0, 0.0))
 
 
 def person_at(x: float, y: float, radius: float = 0.25):

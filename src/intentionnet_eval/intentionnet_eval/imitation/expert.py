@@ -92,10 +92,12 @@ class ExpertDriver:
         self._spin_side = 0.0
 
     def room_to_turn(self, pose: Pose2D) -> bool:
-        """Whether the body can turn on the spot here and keep its margin from walls (people move: not counted)."""
+        """Whether the body can turn on the spot here and keep its margin from walls and from people nearby now."""
         radius = float(np.hypot(*np.abs(self._outline).max(axis=0)))
         centre = np.array([[pose.x, pose.y]])
-        return float(self._clearance_at(centre)[0]) >= radius + self.config.body_margin_m
+        reach = radius + self.config.body_margin_m
+        walls, people = float(self._clearance_at(centre)[0]), float(self._people_at(centre)[0])
+        return walls >= reach and people >= reach + self.config.people_slow_m   # people walk on into the turn
 
     def done(self, pose: Pose2D) -> bool:
         """Whether the goal is reached."""

@@ -4,6 +4,8 @@
 sim:
   image_width: 64            # the small controller's input size: rendering costs grow with pixels
   image_height: 64
+# dart: DART noise (defaults in imitation/expert.py DartConfig). Its turns on the spot (spin_rate_per_s 0.02) date
+# from the seventeenth session; the shipped decision_sim.pt was trained on data without them (spin_rate_per_s: 0).
 episode:
   dart_scale: 1.0            # DART noise on the executed command; the clean expert command is the label
   record_lpe: true           # also record intention/lpe so the LPE-steered controller trains on the same bags

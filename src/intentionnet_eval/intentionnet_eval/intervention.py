@@ -133,7 +133,7 @@ class InterventionMonitor:
             return None
         self.count += 1
         self._anchor = None
-        self.last_resume_ahead_m = self._resume_ahead(self.route.nearest(here), lost)
+        self.last_resume_ahead_m = self._resume_ahead(self.route.s, lost)
         return self.reset_pose(here, self.last_resume_ahead_m)
 
     def _resume_ahead(self, s: float, lost: bool) -> float:

@@ -88,7 +88,7 @@ def test_dart_spins_turn_the_robot_on_the_spot_through_the_configured_angle_and_
     calm = DartNoise(DartConfig(spin_rate_per_s=0.0), np.random.default_rng(3), scale=1.0)
     assert not any(calm(0.8, 0.0, 0.1)[0] == 0.0 for _ in range(2000))
     cramped = DartNoise(config, np.random.default_rng(3), scale=1.0)
-    assert not any(cramped(0.8, 0.0, 0.1, may_spin=False)[0] == 0.0 for _ in range(2000))
+    assert not any(cramped(0.8, 0.0, 0.1, may_spin=lambda: False)[0] == 0.0 for _ in range(2000))
     route = np.stack([np.linspace(0, 20, 81), np.zeros(81)], 1)
     assert ExpertDriver(route, lambda points: np.full(len(points), 0.9)).room_to_turn(Pose2D(2.0, 0.0, 0.0))
     assert not ExpertDriver(route, lambda points: np.full(len(points), 0.5)).room_to_turn(Pose2D(2.0, 0.0, 0.0))

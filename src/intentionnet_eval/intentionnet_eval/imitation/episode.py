@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field, fields
+from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -238,7 +239,7 @@ class Episode:
             if s.driver == 'mixture' and int(self.sim.time / s.expert_block_s) != int((self.sim.time - dt) /
                                                                                       s.expert_block_s):
                 use_expert = self.rng.random() < s.expert_share
-            executed = (noise(*label, dt, expert.room_to_turn(pose)) if use_expert
+            executed = (noise(*label, dt, partial(expert.room_to_turn, pose)) if use_expert
                         else self._act(controller, images, lpe, word, estimate, following, dt))
             if recorder is not None:
                 odom_pose, odom_velocity = self.sim.odometry()

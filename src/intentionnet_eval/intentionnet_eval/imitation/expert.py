@@ -8,6 +8,7 @@ while the expert's clean command stays the recorded label, so the data shows rec
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, fields
 
 import numpy as np
@@ -62,6 +63,7 @@ class ExpertDriver:
         self._clearance_at = clearance_at
         self._people_at = people_at or (lambda points: np.full(len(points), np.inf))
         self._outline = body_outline(*body_m)
+        self._turn_radius_m = float(np.hypot(*np.abs(self._outline).max(axis=0)))   # swept turning on the spot
         self._command = (0.0, 0.0)
         self._spin_side = 0.0    # +1 / -1 while turning on the spot: the side is held until it faces the route
         self.follow(route_xy)
@@ -93,9 +95,8 @@ class ExpertDriver:
 
     def room_to_turn(self, pose: Pose2D) -> bool:
         """Whether the body can turn on the spot here and keep its margin from walls and from people nearby now."""
-        radius = float(np.hypot(*np.abs(self._outline).max(axis=0)))
         centre = np.array([[pose.x, pose.y]])
-        reach = radius + self.config.body_margin_m
+        reach = self._turn_radius_m + self.config.body_margin_m
         walls, people = float(self._clearance_at(centre)[0]), float(self._people_at(centre)[0])
         return walls >= reach and people >= reach + self.config.people_slow_m   # people walk on into the turn
 
@@ -138,15 +139,15 @@ class ExpertDriver:
                                   cfg.lookahead_min_m, cfg.lookahead_max_m))
         target = self._point_at(self.progress_m + lookahead)
         alpha = wrap_angle(math.atan2(target[1] - pose.y, target[0] - pose.x) - pose.yaw)
-        distance_left = max(self.length_m - self.progress_m, 0.0)
-        v = min(cfg.cruise_mps * self._turn_factor(), self._clearance_speed(pose),
-                math.sqrt(2.0 * cfg.decel_mps2 * 0.5 * max(distance_left - 0.2, 0.0)))
         if self.done(pose):
             return 0.0, 0.0
         if abs(alpha) > cfg.turn_in_place_rad:
             self._spin_side = turn_side or self._spin_side or math.copysign(1.0, alpha)
             return 0.0, self._spin_side * cfg.max_angular_radps
         self._spin_side = 0.0
+        distance_left = max(self.length_m - self.progress_m, 0.0)
+        v = min(cfg.cruise_mps * self._turn_factor(), self._clearance_speed(pose),
+                math.sqrt(2.0 * cfg.decel_mps2 * 0.5 * max(distance_left - 0.2, 0.0)))
         v = max(v * math.cos(alpha) ** 2, cfg.min_mps) if distance_left > 0.3 else 0.0
         v = min(v, self._people_speed(pose))
         w = max(v, 0.4) * 2.0 * math.sin(alpha) / lookahead + self._avoidance(pose)
@@ -285,8 +286,10 @@ class DartNoise:
         self._spin_left_s = -math.inf   # seconds of the spin left; negative: how long since the last one
         self._spin_radps = 0.0
 
-    def __call__(self, linear: float, angular: float, dt: float, may_spin: bool = True) -> tuple[float, float]:
-        """The perturbed command to execute; a spin starts only where `may_spin` (room to turn on the spot)."""
+    def __call__(self, linear: float, angular: float, dt: float,
+                 may_spin: Callable[[], bool] = lambda: True) -> tuple[float, float]:
+        """The perturbed command to execute; a spin starts only where `may_spin()` (room to turn on the spot), asked
+        only when one could start."""
         if self.scale <= 0.0:
             return linear, angular
         cfg = self.config
@@ -302,10 +305,10 @@ class DartNoise:
         self._swerve_left_s -= dt
         return max(linear + self._state[0], 0.0), angular + self._state[1] + swerve
 
-    def _spinning(self, dt: float, may_start: bool) -> bool:
+    def _spinning(self, dt: float, may_start: Callable[[], bool]) -> bool:
         """Whether a turn on the spot overrides the command this step (one starts at spin_rate_per_s)."""
         cfg = self.config
-        if self._spin_left_s <= -cfg.spin_gap_s and may_start and cfg.spin_rate_per_s > 0.0 \
+        if self._spin_left_s <= -cfg.spin_gap_s and cfg.spin_rate_per_s > 0.0 and may_start() \
                 and self.rng.random() < cfg.spin_rate_per_s * dt * self.scale:
             self._spin_radps = cfg.spin_radps * self.rng.choice([-1.0, 1.0])
             self._spin_left_s = self.rng.uniform(cfg.spin_min_rad, cfg.spin_max_rad) / cfg.spin_radps

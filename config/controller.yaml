@@ -8,5 +8,6 @@
     intention_timeout_s: 2.0               # 0: a DLM word stays valid until the next one
     sync_slop_s: 0.05
     frame_stride: 0                        # 0: the stride the checkpoint was trained with
+    tight_arc_radius_m: 0.0                # arcs tighter than this are turned on the spot (0: as the network says)
     watchdog_rate_hz: 10.0
     status_rate_hz: 1.0

@@ -43,6 +43,10 @@ TRAINING_DEFAULTS: dict[str, Any] = {
     'mirror_probability': 0.5,
     'balance': {'enabled': True, 'min_share': 0.2, 'ratio': 1.0},
     'grad_clip': 10.0,
+    # The linear error of a label that turns on the spot (no faster than max_linear_mps, at least min_angular_radps)
+    # counts linear_weight times: where standing and walking on are both plausible, the net then stands to turn
+    # round rather than creep on into the wall. 1: plain squared error, as the shipped models were trained.
+    'turn_on_the_spot': {'linear_weight': 1.0, 'max_linear_mps': 0.05, 'min_angular_radps': 0.5},
     'ema_decay': 0.0,                 # 0: the policy is the last update's weights; else their moving average,
                                       # steadier in closed loop than any one update (see the model card)
     'num_workers': 0,
@@ -104,6 +108,8 @@ def _validate(config: dict[str, Any], name: str) -> None:
         raise ConfigError(f'{name}: "training.sequence_length" must be at least k1')
     if not 0.0 <= training['ema_decay'] < 1.0:
         raise ConfigError(f'{name}: "training.ema_decay" must be in [0, 1), got {training["ema_decay"]}')
+    if training['turn_on_the_spot']['linear_weight'] <= 0.0:
+        raise ConfigError(f'{name}: "training.turn_on_the_spot.linear_weight" must be positive')
     if not 0.0 <= training['val_fraction'] < 1.0:
         raise ConfigError(f'{name}: "training.val_fraction" must be in [0, 1)')
     for key in ('left', 'center', 'right', 'cmd_vel', 'intention'):

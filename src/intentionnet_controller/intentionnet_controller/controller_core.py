@@ -14,6 +14,12 @@ ZERO_REASONS = ('intention rule differs', 'no intention yet', 'intention stale',
                 'non-finite output')
 
 
+def on_the_spot_if_tight(linear: float, angular: float, tight_arc_radius_m: float) -> float:
+    """The forward speed to execute: creeping forward on an arc tighter than tight_arc_radius_m swings the long body
+    into the wall it turns by, so such an arc is turned on the spot, as the expert turns round."""
+    return 0.0 if abs(linear) < tight_arc_radius_m * abs(angular) else linear
+
+
 @dataclass
 class Command:
     """A velocity to publish and, for a zero command, the reason."""
@@ -33,6 +39,7 @@ class ControllerCore:
     frame_stride: int = 1          # run the network on every n-th frame, repeat its command in between
     trained_rule: dict | None = None   # the DLM rule its training words were issued under (None: not recorded)
     rule_conflict: str = ''        # why the planner's rule is not that one ('' while none is known to differ)
+    tight_arc_radius_m: float = 0.0   # an arc tighter than this is turned on the spot (0: commands as the net says)
     intention: Any = None
     intention_time: float = -math.inf
     frame_time: float = -math.inf
@@ -91,7 +98,7 @@ class ControllerCore:
             self._memory_fresh = False
             if not (math.isfinite(linear) and math.isfinite(angular)):
                 return self._zero('non-finite output')
-            self.last = Command(linear, angular)
+            self.last = Command(on_the_spot_if_tight(linear, angular, self.tight_arc_radius_m), angular)
         return self.last
 
     def watchdog(self, now: float) -> Command | None:

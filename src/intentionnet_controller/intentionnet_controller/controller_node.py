@@ -29,6 +29,8 @@ PARAMS = {
     'intention_timeout_s': Param(2.0, 'intention older than this: publish zero (0: never stale)', 0.0, 3600.0),
     'sync_slop_s': Param(0.05, 'camera stamps farther apart than this are not one frame', 0.0, 1.0),
     'frame_stride': Param(0, 'run the network on every n-th frame (0: the stride it was trained with)', 0, 100),
+    'tight_arc_radius_m': Param(0.0, 'a commanded arc tighter than this radius (m) is turned on the spot (0: never)',
+                                0.0, 5.0),
     'watchdog_rate_hz': Param(10.0, 'rate of the staleness check and of zero commands while stale', 1.0, 100.0),
     'status_rate_hz': Param(1.0, 'rate of ~/status', 0.1, 10.0),
 }
@@ -56,7 +58,8 @@ class ControllerNode(Node):
         policy = load_policy(p['checkpoint'], p['device'])
         stride = p['frame_stride'] or int(policy.metadata.get('dataset', {}).get('frame_stride', 1))
         self.core = ControllerCore(policy, p['camera_timeout_s'], p['intention_timeout_s'], stride,
-                                   trained_rule=policy.metadata.get('dataset', {}).get('intention_rule'))
+                                   trained_rule=policy.metadata.get('dataset', {}).get('intention_rule'),
+                                   tight_arc_radius_m=p['tight_arc_radius_m'])
         self.sync = ApproximateSync(list(CAMERAS), p['sync_slop_s'])
         self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', QoSProfile(depth=10))
         self.status_pub = self.create_publisher(DiagnosticArray, '~/status', QoSProfile(depth=10))

@@ -117,6 +117,16 @@ class WindowSet(torch.utils.data.Dataset):
         return sample
 
 
+def error_weights(target: Tensor, scale: Tensor, spot: dict[str, float]) -> Tensor:
+    """Weights of the squared errors of normalised targets: a turn on the spot's linear error counts
+    spot['linear_weight'] times (config `training.turn_on_the_spot`)."""
+    speed, turn = (target * scale).abs().unbind(-1)
+    on_the_spot = (speed <= spot['max_linear_mps']) & (turn >= spot['min_angular_radps'])
+    weights = torch.ones_like(target)
+    weights[..., 0] = torch.where(on_the_spot, spot['linear_weight'], 1.0)
+    return weights
+
+
 class Trainer:
     """One training run: data, model, optimiser, TBPTT updates, validation, checkpoints and logs."""
 
@@ -225,7 +235,8 @@ class Trainer:
             start, next_start = max(0, t - k2), max(0, min(t + k1, length) - k2)
             out, snapshot = self.net(images[:, start:t], intention[:, start:t], state, masks,
                                      loss_from=done - start, snapshot_at=next_start - start)
-            loss = F.mse_loss(out, target[:, done:t])
+            frames = target[:, done:t]
+            loss = (error_weights(frames, self.scale, self.train_cfg['turn_on_the_spot']) * (out - frames) ** 2).mean()
             self.optimizer.zero_grad(set_to_none=True)
             loss.backward()
             nn.utils.clip_grad_norm_(self.model.parameters(), self.train_cfg['grad_clip'])

@@ -82,3 +82,15 @@ def test_core_without_a_recorded_rule_drives_under_any():
     core.on_intention('forward', 0.0)
     core.on_rule({'max_influence_radius_m': 17.0})
     assert core.on_frame((), 0.1).linear == 0.5
+
+
+def test_core_turns_arcs_tighter_than_the_radius_on_the_spot():
+    outputs = [(0.1, 0.5), (0.3, 0.5), (0.2, -0.5), (0.05, 0.0)]
+    core = ControllerCore(FakePolicy(outputs), camera_timeout_s=1.0, intention_timeout_s=0.0, tight_arc_radius_m=0.5)
+    core.on_intention('left', 0.0)
+    commands = [core.on_frame((), 0.1 * i) for i in range(4)]
+    # radii 0.2 m and 0.4 m: on the spot at the net's rate; 0.6 m and straight on: as the net says
+    assert [(c.linear, c.angular) for c in commands] == [(0.0, 0.5), (0.3, 0.5), (0.0, -0.5), (0.05, 0.0)]
+    untouched = ControllerCore(FakePolicy([(0.1, 0.5)]), camera_timeout_s=1.0, intention_timeout_s=0.0)
+    untouched.on_intention('left', 0.0)
+    assert untouched.on_frame((), 0.1).linear == 0.1

@@ -171,3 +171,23 @@ def test_split_holds_out_sequences_or_tails_and_short_tails_still_validate(datas
     train_part, val_part = split_segments(data, 0.2, seed=0)  # two sequences: the tail of each is held out
     assert train_part == [Segment(0, 0, 20), Segment(1, 0, 16)] and val_part == [Segment(0, 20, 25), Segment(1, 16, 20)]
     assert validation_windows(val_part, length=10, shortest=5) == {10: [], 5: [(0, 20)]}
+
+
+def test_only_the_linear_error_of_turns_on_the_spot_weighs_more():
+    from intentionnet_controller.training import error_weights
+
+    scale = torch.tensor([1.0, 1.0])
+    # standing and turning at 0.9 rad/s either way; walking while turning; standing still; creeping while turning
+    target = torch.tensor([[0.0, 0.9], [0.0, -0.9], [0.6, 0.9], [0.0, 0.0], [0.1, 0.6]])
+    weights = error_weights(target, scale, {'linear_weight': 4.0, 'max_linear_mps': 0.05, 'min_angular_radps': 0.5})
+    assert weights.tolist() == [[4.0, 1.0], [4.0, 1.0], [1.0, 1.0], [1.0, 1.0], [1.0, 1.0]]
+    half_scale = error_weights(target / 2, scale * 2, {'linear_weight': 4.0, 'max_linear_mps': 0.05,
+                                                       'min_angular_radps': 0.5})
+    assert torch.equal(half_scale, weights)   # thresholds are in m/s and rad/s, not normalised units
+
+
+def test_a_turn_on_the_spot_weight_that_is_not_positive_is_refused(dataset_dir, tmp_path):
+    config = tiny_config()
+    config['training']['turn_on_the_spot'] = {'linear_weight': 0.0, 'max_linear_mps': 0.05, 'min_angular_radps': 0.5}
+    with pytest.raises(ConfigError, match=r'turn_on_the_spot\.linear_weight'):
+        train(config, dataset_dir, tmp_path / 'run', epochs=1, progress=False)

@@ -53,6 +53,7 @@ class EpisodeSettings:
     replan: bool = True                # off the route (the tracker's rule), plan again from the believed pose,
     replan_interval_s: float = 2.0     # at most this often, as the planner node does, back onto the route
     rejoin_ahead_m: float = 5.0        # this far ahead of the progress made along it (the course is not cut short)
+    tight_arc_radius_m: float = 0.0    # a learned policy's arcs tighter than this are turned on the spot
     record_lpe: bool = False
     lpe_size_px: int = 64
     lpe_width_m: float = 20.0
@@ -206,7 +207,8 @@ class Episode:
         localiser = _OdometryLocaliser(self.sim, start) if s.localisation == 'odometry' else None
         if policy is not None:
             policy.reset()
-        controller = policy if policy is None or _is_baseline(policy) else ControllerCore(policy, math.inf, 0.0)
+        controller = policy if policy is None or _is_baseline(policy) else ControllerCore(
+            policy, math.inf, 0.0, tight_arc_radius_m=s.tight_arc_radius_m)
         dt = float(self.sim.config['dt_s'])
         limit_s = route.length_m / s.min_speed_mps + s.time_slack_s
         log = _Log()

@@ -16,8 +16,9 @@ nodes:
     parameters:
       use_sim_time: true
       topics: [camera/left/image_raw, camera/center/image_raw, camera/right/image_raw, cmd_vel,
-               intention/dlm, odom, gps/fix, localisation/pose, localisation/mode, sim/ground_truth,
-               plan/path, plan/exit_crossed, bridge/status, localiser/status, planner/status, controller/status]
+               intention/dlm, intention/turn_round, odom, gps/fix, localisation/pose, localisation/mode,
+               sim/ground_truth, plan/path, plan/exit_crossed, bridge/status, localiser/status, planner/status,
+               controller/status]
     on_exit: stop
   - name: localiser
     package: intentionnet_localiser

@@ -15,7 +15,7 @@ nodes:
     executable: bag_recorder
     parameters:
       topics: [camera/left/image_raw, camera/center/image_raw, camera/right/image_raw, cmd_vel,
-               intention/dlm, odom, gps/fix, localisation/pose, localisation/mode, plan/path,
+               intention/dlm, intention/turn_round, odom, gps/fix, localisation/pose, localisation/mode, plan/path,
                plan/exit_crossed, bridge/status, localiser/status, planner/status, controller/status]
     on_exit: stop
   - name: localiser

@@ -11,7 +11,8 @@ from typing import Any
 from intentionnet_common.intention_rule import decode_rule, rule_differences
 
 ZERO_REASONS = ('intention rule differs', 'no intention yet', 'intention stale', 'stop', 'cameras stale',
-                'non-finite output')
+                'non-finite output', 'turning round')
+TURN_SIDES = {'left': 1.0, 'right': -1.0}   # REP 103: positive yaw rate turns left
 
 
 def on_the_spot_if_tight(linear: float, angular: float, tight_arc_radius_m: float) -> float:
@@ -40,6 +41,8 @@ class ControllerCore:
     trained_rule: dict | None = None   # the DLM rule its training words were issued under (None: not recorded)
     rule_conflict: str = ''        # why the planner's rule is not that one ('' while none is known to differ)
     tight_arc_radius_m: float = 0.0   # an arc tighter than this is turned on the spot (0: commands as the net says)
+    turn_round_radps: float = 0.0  # while the planner turns the robot round: on the spot at this rate (0: the net)
+    turning_round: bool = False    # the planner's left / right means "turn round towards the route behind you"
     intention: Any = None
     intention_time: float = -math.inf
     frame_time: float = -math.inf
@@ -69,13 +72,20 @@ class ControllerCore:
             return
         self.on_rule(rule)
 
-    def _zero(self, reason: str) -> Command:
-        """Zero command; memories are cleared so a resumed run starts from a clean history."""
+    def on_turn_round(self, turning: bool) -> None:
+        """Whether the planner's left / right is a turn round (the robot faces away from the route) rather than a
+        turn at a junction ahead: the one word means both, and a net that learnt to stand and turn for the first
+        also spins at junctions."""
+        self.turning_round = turning
+
+    def _zero(self, reason: str, angular: float = 0.0) -> Command:
+        """A command the network did not give (zero, or a turn on the spot); memories are cleared so a resumed run
+        starts from a clean history."""
         if not self._memory_fresh:
             self.policy.reset()
             self._memory_fresh = True
         self.zeros[reason] += 1
-        self.last = Command(0.0, 0.0, reason)
+        self.last = Command(0.0, angular, reason)
         return self.last
 
     def on_frame(self, images: tuple, now: float) -> Command:
@@ -90,6 +100,9 @@ class ControllerCore:
             return self._zero('intention stale')
         if isinstance(self.intention, str) and self.intention == 'stop':
             return self._zero('stop')
+        if self.turning_round and self.turn_round_radps > 0 and isinstance(self.intention, str) \
+                and self.intention in TURN_SIDES:
+            return self._zero('turning round', TURN_SIDES[self.intention] * self.turn_round_radps)
         if self.last.reason or (self.frames - 1) % self.frame_stride == 0:
             started = time.perf_counter()
             linear, angular = self.policy.step(images, self.intention)

@@ -9,7 +9,7 @@ from geometry_msgs.msg import Twist
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, qos_profile_sensor_data
 from sensor_msgs.msg import Image
-from std_msgs.msg import String
+from std_msgs.msg import Bool, String
 
 from intentionnet_common import status
 from intentionnet_common.lifecycle import run_node
@@ -31,6 +31,8 @@ PARAMS = {
     'frame_stride': Param(0, 'run the network on every n-th frame (0: the stride it was trained with)', 0, 100),
     'tight_arc_radius_m': Param(0.0, 'a commanded arc tighter than this radius (m) is turned on the spot (0: never)',
                                 0.0, 5.0),
+    'turn_round_radps': Param(0.0, 'while the planner turns the robot round (intention/turn_round), turn on the spot '
+                              'at this rate instead of running the network (0: the network turns round)', 0.0, 3.0),
     'watchdog_rate_hz': Param(10.0, 'rate of the staleness check and of zero commands while stale', 1.0, 100.0),
     'status_rate_hz': Param(1.0, 'rate of ~/status', 0.1, 10.0),
 }
@@ -59,7 +61,7 @@ class ControllerNode(Node):
         stride = p['frame_stride'] or int(policy.metadata.get('dataset', {}).get('frame_stride', 1))
         self.core = ControllerCore(policy, p['camera_timeout_s'], p['intention_timeout_s'], stride,
                                    trained_rule=policy.metadata.get('dataset', {}).get('intention_rule'),
-                                   tight_arc_radius_m=p['tight_arc_radius_m'])
+                                   tight_arc_radius_m=p['tight_arc_radius_m'], turn_round_radps=p['turn_round_radps'])
         self.sync = ApproximateSync(list(CAMERAS), p['sync_slop_s'])
         self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', QoSProfile(depth=10))
         self.status_pub = self.create_publisher(DiagnosticArray, '~/status', QoSProfile(depth=10))
@@ -70,6 +72,8 @@ class ControllerNode(Node):
             self.create_subscription(Image, 'intention/lpe', self.on_lpe, QoSProfile(depth=10))
         else:
             self.create_subscription(String, 'intention/dlm', self.on_dlm, QoSProfile(depth=10))
+            self.create_subscription(Bool, 'intention/turn_round', lambda msg: self.core.on_turn_round(msg.data),
+                                     QoSProfile(depth=10))
             latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
             self.create_subscription(String, 'intention/rule', self.on_rule, latched)
         self.create_timer(1.0 / p['watchdog_rate_hz'], self.on_watchdog)
@@ -114,7 +118,7 @@ class ControllerNode(Node):
 
     def on_status(self) -> None:
         state, values = self.core.status()
-        level = (status.OK if state == 'driving' else
+        level = (status.OK if state in ('driving', 'turning round') else
                  status.ERROR if state in ('non-finite output', 'intention rule differs') else status.WARN)
         values.update(checkpoint=self.checkpoint, frame_stride=self.stride)
         self.status_pub.publish(status.make_status(self, level, state, values))

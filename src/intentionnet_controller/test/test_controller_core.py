@@ -94,3 +94,23 @@ def test_core_turns_arcs_tighter_than_the_radius_on_the_spot():
     untouched = ControllerCore(FakePolicy([(0.1, 0.5)]), camera_timeout_s=1.0, intention_timeout_s=0.0)
     untouched.on_intention('left', 0.0)
     assert untouched.on_frame((), 0.1).linear == 0.1
+
+
+def test_core_turns_round_on_the_spot_while_the_planner_says_so():
+    policy = FakePolicy([(0.4, 0.2)] * 3)
+    core = ControllerCore(policy, camera_timeout_s=1.0, intention_timeout_s=0.0, turn_round_radps=0.8)
+    core.on_intention('left', 0.0)
+    assert core.on_frame((), 0.1).linear == 0.4
+    core.on_turn_round(True)
+    command = core.on_frame((), 0.2)
+    assert (command.linear, command.angular, command.reason) == (0.0, 0.8, 'turning round')
+    assert policy.resets == 1   # the network starts afresh once facing the route
+    core.on_intention('right', 0.3)
+    assert core.on_frame((), 0.3).angular == -0.8   # REP 103: right is a negative yaw rate
+    assert core.status()[0] == 'turning round' and policy.calls == 1
+    core.on_turn_round(False)
+    assert (core.on_frame((), 0.4).linear, policy.calls) == (0.4, 2)
+    left_to_the_net = ControllerCore(FakePolicy([(0.4, 0.2)]), camera_timeout_s=1.0, intention_timeout_s=0.0)
+    left_to_the_net.on_intention('left', 0.0)
+    left_to_the_net.on_turn_round(True)
+    assert left_to_the_net.on_frame((), 0.1).linear == 0.4

@@ -16,7 +16,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist
 from rclpy.qos import DurabilityPolicy, QoSProfile, qos_profile_sensor_data
 from sensor_msgs.msg import Image
-from std_msgs.msg import String
+from std_msgs.msg import Bool, String
 
 from intentionnet_common.status import status_values
 from intentionnet_common.testing import node_processes, wait_for
@@ -55,15 +55,18 @@ class ControllerProbe:
         self.cameras = [ros.create_publisher(Image, f'camera/{c}/image_raw', qos_profile_sensor_data)
                         for c in ('left', 'center', 'right')]
         self.intention = ros.create_publisher(String, 'intention/dlm', QoSProfile(depth=10))
+        self.turn_round = ros.create_publisher(Bool, 'intention/turn_round', QoSProfile(depth=10))
 
     def spin(self) -> None:
         rclpy.spin_once(self.ros, timeout_sec=0.02)
 
-    def drive(self, word: str):
-        """A poll function: spin, and publish the intention and a camera set every 0.1 s."""
+    def drive(self, word: str, turning_round: bool = False):
+        """A poll function: spin, and publish the intention (as the planner does, after whether it is a turn round)
+        and a camera set every 0.1 s."""
         def poll() -> None:
             if time.monotonic() - self.last_frame >= 0.1:
                 self.last_frame = time.monotonic()
+                self.turn_round.publish(Bool(data=turning_round))
                 self.intention.publish(String(data=word))
                 stamp = time.time_ns()
                 for camera, pub in enumerate(self.cameras):
@@ -78,9 +81,9 @@ def test_node_commands_and_watchdog(ros, checkpoint):
     cameras, intention = probe.cameras, probe.intention
 
     command = [str(NODE), '--ros-args', '-p', f'checkpoint:={checkpoint}', '-p', 'camera_timeout_s:=0.4',
-               '-p', 'intention_timeout_s:=0.0', '-p', 'status_rate_hz:=5.0']
+               '-p', 'intention_timeout_s:=0.0', '-p', 'status_rate_hz:=5.0', '-p', 'turn_round_radps:=0.7']
     with node_processes(command):
-        wait_for(lambda: all(p.get_subscription_count() > 0 for p in [*cameras, intention])
+        wait_for(lambda: all(p.get_subscription_count() > 0 for p in [*cameras, intention, probe.turn_round])
                  and ros.count_publishers('cmd_vel') > 0, 60.0, 'controller_node to start', spin)
         wait_for(lambda: 'state' in status, 30.0, 'a status message', spin)
 
@@ -95,6 +98,9 @@ def test_node_commands_and_watchdog(ros, checkpoint):
         wait_for(lambda: status.get('state') == 'cameras stale', 5.0, 'stale cameras reported', spin)
         wait_for(lambda: len(received) >= 3 and all(m.linear.x == 0.0 and m.angular.z == 0.0 for m in received[-3:]),
                  5.0, 'zero commands while the cameras are stale', spin)
+        wait_for(lambda: status.get('state') == 'turning round' and received
+                 and (received[-1].linear.x, received[-1].angular.z) == (0.0, 0.7), 30.0,
+                 'a turn round on the spot', drive('left', turning_round=True))
         wait_for(lambda: status.get('state') == 'stop', 30.0, 'stop reported', drive('stop'))
         # a frame that came before the word may still have been driven: wait for the zero of the stop itself
         wait_for(lambda: received[-1].linear.x == 0.0 and received[-1].angular.z == 0.0, 30.0,

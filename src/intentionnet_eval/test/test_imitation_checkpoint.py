@@ -47,3 +47,11 @@ def test_decision_checkpoint_drives_a_short_heldout_route(config):
     assert result['reached_goal'], result
     assert result['interventions'] <= 4, result
     assert result['driven_m'] > 0.8 * result['route_length_m']
+
+
+def test_the_evaluation_shapes_commands_as_the_controller_node_is_configured():
+    import yaml
+
+    node = yaml.safe_load((MODELS.parent / 'config' / 'controller.yaml').read_text())['/**']['ros__parameters']
+    episode = load_imitation_config(default_config_path())['episode']
+    assert episode['tight_arc_radius_m'] == node['tight_arc_radius_m']

@@ -13,7 +13,7 @@ from nav_msgs.msg import Path
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, qos_profile_sensor_data
 from sensor_msgs.msg import Image, NavSatFix
-from std_msgs.msg import String
+from std_msgs.msg import Bool, String
 from visualization_msgs.msg import Marker, MarkerArray
 
 from intentionnet_common import status
@@ -54,6 +54,7 @@ class PlannerNode(Node):
         self.last_replan = -1e9
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.dlm_pub = self.create_publisher(String, 'intention/dlm', 10)
+        self.turn_round_pub = self.create_publisher(Bool, 'intention/turn_round', 10)
         self.lpe_pub = self.create_publisher(Image, 'intention/lpe', qos_profile_sensor_data)
         self.path_pub = self.create_publisher(Path, 'plan/path', latched)
         self.markers_pub = self.create_publisher(MarkerArray, 'plan/markers', latched)
@@ -171,7 +172,10 @@ class PlannerNode(Node):
         return MarkerArray(markers=markers)
 
     def publish_intentions(self) -> None:
-        """The DLM word at a fixed rate, and the LPE image once a pose is known."""
+        """The DLM word at a fixed rate (after whether its left / right is a turn round), and the LPE image once a
+        pose is known."""
+        state = self.session.state
+        self.turn_round_pub.publish(Bool(data=bool(state and state.turning_round)))
         self.dlm_pub.publish(String(data=self.session.word))
         image = self.session.lpe(self.params['lpe_size_px'], self.params['lpe_width_m'])
         if image is None:

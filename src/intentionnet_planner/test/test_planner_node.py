@@ -14,7 +14,7 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path as PathMsg
 from rclpy.qos import DurabilityPolicy, QoSProfile, qos_profile_sensor_data
 from sensor_msgs.msg import Image, NavSatFix
-from std_msgs.msg import String
+from std_msgs.msg import Bool, String
 
 from intentionnet_common import status
 from intentionnet_common.geometry import quaternion_from_yaw
@@ -43,6 +43,8 @@ class Probe:
         self.statuses: list[DiagnosticArray] = []
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.node.create_subscription(String, 'intention/dlm', lambda m: self.words.append(m.data), 50)
+        self.turning_round: list[bool] = []
+        self.node.create_subscription(Bool, 'intention/turn_round', lambda m: self.turning_round.append(m.data), 50)
         self.node.create_subscription(String, 'plan/exit_crossed', lambda m: self.crossings.append(json.loads(m.data)),
                                       10)
         self.node.create_subscription(PathMsg, 'plan/path', self.paths.append, latched)
@@ -98,6 +100,12 @@ def test_planner_answers_a_goal_with_intentions_and_announces_exit_crossings():
             wait_for(lambda: probe.paths, 20.0, 'plan/path', poll=probe.spin)
             frames = [pose.header.frame_id for pose in probe.paths[-1].poses]
             assert list(dict.fromkeys(frames)) == ['lab_l2', 'lab_l1']
+            probe.pose('lab_l2', 20.0, 19.5, 0.0)   # facing away from the route: turn round, and say it is one
+            wait_for(lambda: probe.turning_round and probe.turning_round[-1] and probe.words[-1] in ('left', 'right'),
+                     20.0, 'a turn round', poll=probe.spin)
+            probe.pose('lab_l2', 20.0, 19.5, np.pi)
+            wait_for(lambda: not probe.turning_round[-1] and probe.words[-1] == 'forward', 20.0, 'the turn round done',
+                     poll=probe.spin)
             probe.words.clear()
             probe.walk('lab_l2', (20.0, 19.5), (5.0, 19.5))
             # the words come on their own topic and timer: the crossing does not say one was heard on the way

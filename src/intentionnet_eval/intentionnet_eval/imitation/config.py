@@ -31,6 +31,7 @@ EPISODE_DEFAULTS: dict[str, Any] = {
     'replan_interval_s': 2.0,
     'rejoin_ahead_m': 5.0,
     'tight_arc_radius_m': 0.0,          # as config/controller.yaml's: the node turns tighter arcs on the spot
+    'turn_round_radps': 0.0,            # as config/controller.yaml's: the node turns round on the spot at this rate
     'record_lpe': False,
     'lpe_size_px': 64,
     'lpe_width_m': 20.0,

@@ -54,6 +54,7 @@ class EpisodeSettings:
     replan_interval_s: float = 2.0     # at most this often, as the planner node does, back onto the route
     rejoin_ahead_m: float = 5.0        # this far ahead of the progress made along it (the course is not cut short)
     tight_arc_radius_m: float = 0.0    # a learned policy's arcs tighter than this are turned on the spot
+    turn_round_radps: float = 0.0      # while the tracker turns the robot round: on the spot at this rate (0: the net)
     record_lpe: bool = False
     lpe_size_px: int = 64
     lpe_width_m: float = 20.0
@@ -208,7 +209,7 @@ class Episode:
         if policy is not None:
             policy.reset()
         controller = policy if policy is None or _is_baseline(policy) else ControllerCore(
-            policy, math.inf, 0.0, tight_arc_radius_m=s.tight_arc_radius_m)
+            policy, math.inf, 0.0, tight_arc_radius_m=s.tight_arc_radius_m, turn_round_radps=s.turn_round_radps)
         dt = float(self.sim.config['dt_s'])
         limit_s = route.length_m / s.min_speed_mps + s.time_slack_s
         log = _Log()
@@ -242,7 +243,7 @@ class Episode:
                                                                                       s.expert_block_s):
                 use_expert = self.rng.random() < s.expert_share
             executed = (noise(*label, dt, partial(expert.room_to_turn, pose)) if use_expert
-                        else self._act(controller, images, lpe, word, estimate, following, dt))
+                        else self._act(controller, images, lpe, state, estimate, following, dt))
             if recorder is not None:
                 odom_pose, odom_velocity = self.sim.odometry()
                 recorder.write_step(self.sim.time + clock_offset, images, word, label, odom_pose,
@@ -315,11 +316,14 @@ class Episode:
 
         return assemble_route([RouteSegment(self.world.name, 'intra', polyline)], self.planner_config)
 
-    def _act(self, controller, images, lpe, word: str, estimate: Pose2D, following: np.ndarray, dt: float):
+    def _act(self, controller, images, lpe, state: TrackerState, estimate: Pose2D, following: np.ndarray,
+             dt: float):
         """The driving controller's command: a learned policy sees the cameras and runs as the controller node runs
         it (on `stop` it stands still), a baseline sees the route and the scan."""
+        word = state.word
         if isinstance(controller, ControllerCore):
             controller.on_intention(lpe if _is_lpe(controller.policy) else word, self.sim.time)
+            controller.on_turn_round(state.turning_round)
             command = controller.on_frame(images, self.sim.time)
             return command.linear, command.angular
         scan = scan_of(self.sim) if 'scan' in controller.needs else None

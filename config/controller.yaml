@@ -9,6 +9,7 @@
     sync_slop_s: 0.05
     frame_stride: 0                        # 0: the stride the checkpoint was trained with
     tight_arc_radius_m: 0.0                # arcs tighter than this are turned on the spot (0: as the network says)
-    turn_round_radps: 0.0                  # while the planner turns the robot round: on the spot at this rate
+    turn_round_radps: 0.9                  # while the planner turns the robot round: on the spot at this rate (the
+                                           # expert's); 0: the network turns round (models/decision_sim.md, s18)
     watchdog_rate_hz: 10.0
     status_rate_hz: 1.0

@@ -135,7 +135,8 @@ def test_stopping_on_stop_short_of_the_goal_is_reached_within_the_goal_tolerance
 
 def test_a_learned_policy_stands_still_on_stop_as_the_controller_node_makes_it():
     """The evaluation drives a policy through the node's ControllerCore: on `stop` it commands zero without asking
-    the network (whose stop head, trained on 2 % of the frames, creeps), and the memories start afresh."""
+    the network (whose stop head, trained on 2 % of the frames, creeps), and the memories start afresh; so does a
+    turn round."""
     import math
     from types import SimpleNamespace
 
@@ -152,7 +153,12 @@ def test_a_learned_policy_stands_still_on_stop_as_the_controller_node_makes_it()
             asked.append(word)
             return super().step(images, word)
 
-    core = ControllerCore(Recording(), math.inf, 0.0)
+    core = ControllerCore(Recording(), math.inf, 0.0, turn_round_radps=0.9)
     episode = SimpleNamespace(sim=SimpleNamespace(time=0.0))
-    drive = [Episode._act(episode, core, (), None, word, None, None, 0.1) for word in ('forward', 'stop', 'left')]
+    states = [SimpleNamespace(word=word, turning_round=False) for word in ('forward', 'stop', 'left')]
+    drive = [Episode._act(episode, core, (), None, state, None, None, 0.1) for state in states]
     assert drive == [(0.3, 0.8), (0.0, 0.0), (0.3, 0.8)] and asked == ['forward', 'reset', 'left']
+    # while the tracker turns the robot round, it turns on the spot that way without asking the network
+    turning = SimpleNamespace(word='right', turning_round=True)
+    assert Episode._act(episode, core, (), None, turning, None, None, 0.1) == (0.0, -0.9)
+    assert asked == ['forward', 'reset', 'left', 'reset']

@@ -78,7 +78,7 @@ class ControllerCore:
         also spins at junctions."""
         self.turning_round = turning
 
-    def _zero(self, reason: str, angular: float = 0.0) -> Command:
+    def _override(self, reason: str, angular: float = 0.0) -> Command:
         """A command the network did not give (zero, or a turn on the spot); memories are cleared so a resumed run
         starts from a clean history."""
         if not self._memory_fresh:
@@ -93,16 +93,16 @@ class ControllerCore:
         self.frame_time = now
         self.frames += 1
         if self.rule_conflict:
-            return self._zero('intention rule differs')
+            return self._override('intention rule differs')
         if self.intention is None:
-            return self._zero('no intention yet')
+            return self._override('no intention yet')
         if self.intention_timeout_s > 0 and now - self.intention_time > self.intention_timeout_s:
-            return self._zero('intention stale')
+            return self._override('intention stale')
         if isinstance(self.intention, str) and self.intention == 'stop':
-            return self._zero('stop')
+            return self._override('stop')
         if self.turning_round and self.turn_round_radps > 0 and isinstance(self.intention, str) \
                 and self.intention in TURN_SIDES:
-            return self._zero('turning round', TURN_SIDES[self.intention] * self.turn_round_radps)
+            return self._override('turning round', TURN_SIDES[self.intention] * self.turn_round_radps)
         if self.last.reason or (self.frames - 1) % self.frame_stride == 0:
             started = time.perf_counter()
             linear, angular = self.policy.step(images, self.intention)
@@ -110,14 +110,14 @@ class ControllerCore:
             self.steps += 1
             self._memory_fresh = False
             if not (math.isfinite(linear) and math.isfinite(angular)):
-                return self._zero('non-finite output')
+                return self._override('non-finite output')
             self.last = Command(on_the_spot_if_tight(linear, angular, self.tight_arc_radius_m), angular)
         return self.last
 
     def watchdog(self, now: float) -> Command | None:
         """Called at a fixed rate: a zero command while the cameras are stale, else None."""
         if now - self.frame_time > self.camera_timeout_s:
-            return self._zero('cameras stale')
+            return self._override('cameras stale')
         return None
 
     def status(self) -> tuple[str, dict[str, Any]]:

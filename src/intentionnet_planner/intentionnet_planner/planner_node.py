@@ -174,8 +174,7 @@ class PlannerNode(Node):
     def publish_intentions(self) -> None:
         """The DLM word at a fixed rate (after whether its left / right is a turn round), and the LPE image once a
         pose is known."""
-        state = self.session.state
-        self.turn_round_pub.publish(Bool(data=bool(state and state.turning_round)))
+        self.turn_round_pub.publish(Bool(data=self.session.turning_round))
         self.dlm_pub.publish(String(data=self.session.word))
         image = self.session.lpe(self.params['lpe_size_px'], self.params['lpe_width_m'])
         if image is None:

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from intentionnet_common.geometry import Pose2D
-from intentionnet_controller.controller_core import ControllerCore
+from intentionnet_controller.controller_core import TURN_SIDES, ControllerCore
 from intentionnet_eval.imitation.expert import DartConfig, DartNoise, ExpertConfig, ExpertDriver
 from intentionnet_eval.imitation.routes import RoutePlan, RouteSampler
 from intentionnet_eval.imitation.worlds import World
@@ -348,7 +348,7 @@ class Episode:
 
 def _turn_side(state: TrackerState) -> float:
     """+1 (left) or -1 (right) while the planner tells the robot to turn round, else 0."""
-    return {'left': 1.0, 'right': -1.0}.get(state.word, 0.0) if state.turning_round else 0.0
+    return TURN_SIDES.get(state.word, 0.0) if state.turning_round else 0.0
 
 
 def _off_route_m(pose: Pose2D, expert: ExpertDriver) -> float:

@@ -156,6 +156,11 @@ class PlannerSession:
             return STOP
         return self.state.word if self.state is not None else FORWARD
 
+    @property
+    def turning_round(self) -> bool:
+        """Whether that word's left / right is a turn round towards a route behind the robot."""
+        return bool(self.state and self.state.turning_round)
+
     def planned_ahead(self, length_m: float) -> np.ndarray | None:
         """The planned path on the current leg from the robot's progress on, at most length_m long."""
         if self.tracker is None:
@@ -187,7 +192,7 @@ class PlannerSession:
             'active_layer': state.layer if state else (self.layer or ''),
             'pose_layer': self.layer or '',
             'intention': self.word,
-            'turning_round': bool(state and state.turning_round),
+            'turning_round': self.turning_round,
             'distance_left_m': f'{state.distance_left_m:.1f}' if state else '',
             'progress_m': f'{state.progress_m:.1f}' if state else '',
             'route_length_m': f'{self.route.length_m:.1f}' if self.route else '',

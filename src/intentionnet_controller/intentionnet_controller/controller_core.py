@@ -10,8 +10,6 @@ from typing import Any
 
 from intentionnet_common.intention_rule import decode_rule, rule_differences
 
-ZERO_REASONS = ('intention rule differs', 'no intention rule yet', 'no intention yet', 'intention stale', 'stop',
-                'cameras stale', 'non-finite output', 'turning round')
 TURN_SIDES = {'left': 1.0, 'right': -1.0}   # REP 103: positive yaw rate turns left
 
 

@@ -49,7 +49,7 @@ class ControllerCore:
     steps: int = 0
     step_ms: float = 0.0
     last: Command = field(default_factory=lambda: Command(0.0, 0.0, 'no intention yet'))
-    zeros: Counter = field(default_factory=Counter)
+    overrides: Counter = field(default_factory=Counter)   # commands the network did not give, by reason
     _memory_fresh: bool = True
 
     def on_intention(self, value: Any, now: float) -> None:
@@ -83,7 +83,7 @@ class ControllerCore:
         if not self._memory_fresh:
             self.policy.reset()
             self._memory_fresh = True
-        self.zeros[reason] += 1
+        self.overrides[reason] += 1
         self.last = Command(0.0, angular, reason)
         return self.last
 
@@ -128,4 +128,4 @@ class ControllerCore:
                        'linear_mps': round(self.last.linear, 3), 'angular_radps': round(self.last.angular, 3),
                        'intention': self.intention if isinstance(self.intention, str) else 'lpe image',
                        **({'rule_differences': self.rule_conflict} if self.rule_conflict else {}),
-                       **{f'zero_{k.replace(" ", "_")}': v for k, v in self.zeros.items()}}
+                       **{f'override_{k.replace(" ", "_")}': v for k, v in self.overrides.items()}}

@@ -51,7 +51,7 @@ def test_core_reasons_for_zero_commands():
     command = core.watchdog(now=3.0)
     assert command.reason == 'cameras stale' and command.linear == 0.0
     state, values = core.status()
-    assert state == 'cameras stale' and values['zero_stop'] == 1 and values['zero_non-finite_output'] == 1
+    assert state == 'cameras stale' and values['override_stop'] == 1 and values['override_non-finite_output'] == 1
 
 
 def test_core_runs_the_network_on_every_stride_frame_only():

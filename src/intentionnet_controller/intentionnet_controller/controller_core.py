@@ -38,7 +38,6 @@ class ControllerCore:
     frame_stride: int = 1          # run the network on every n-th frame, repeat its command in between
     trained_rule: dict | None = None   # the DLM rule its training words were issued under (None: not recorded)
     rule_conflict: str = ''        # why the planner's rule is not that one ('' while none is known to differ)
-    rule_known: bool = False       # the planner's rule has arrived (a checkpoint with a trained rule waits for it)
     tight_arc_radius_m: float = 0.0   # an arc tighter than this is turned on the spot (0: commands as the net says)
     turn_round_radps: float = 0.0  # while the planner turns the robot round: on the spot at this rate (0: the net)
     turning_round: bool = False    # the planner's left / right means "turn round towards the route behind you"
@@ -60,14 +59,14 @@ class ControllerCore:
         """The rule the planner issues its words under: under another one than its data's, the policy would turn at
         other moments than it learned, so it does not drive."""
         differences = [] if self.trained_rule is None else rule_differences(self.trained_rule, rule)
-        self.rule_conflict, self.rule_known = '; '.join(differences), True
+        self.rule_conflict = '; '.join(differences)
 
     def on_rule_message(self, text: str) -> None:
         """An `intention/rule` message: an unreadable one is a conflict too, so the policy does not drive."""
         try:
             rule = decode_rule(text)
         except ValueError as exc:
-            self.rule_conflict, self.rule_known = f'unreadable ({exc})', True
+            self.rule_conflict = f'unreadable ({exc})'
             return
         self.on_rule(rule)
 
@@ -93,8 +92,6 @@ class ControllerCore:
         self.frames += 1
         if self.rule_conflict:
             return self._override('intention rule differs')
-        if self.trained_rule is not None and not self.rule_known:
-            return self._override('no intention rule yet')
         if self.intention is None:
             return self._override('no intention yet')
         if self.intention_timeout_s > 0 and now - self.intention_time > self.intention_timeout_s:

@@ -67,8 +67,6 @@ def test_core_does_not_drive_under_another_intention_rule_than_its_training_data
     policy = FakePolicy([(0.5, 0.1)] * 3)
     core = ControllerCore(policy, camera_timeout_s=1.0, intention_timeout_s=0.0, trained_rule=trained)
     core.on_intention('forward', 0.0)
-    # until the planner has said which rule its words follow, they may follow any: the policy waits
-    assert core.on_frame((), 0.05).reason == 'no intention rule yet' and core.status()[0] == 'no intention rule yet'
     core.on_rule({'max_influence_radius_m': 17.0, 'turn_threshold_deg': 30.0})
     command = core.on_frame((), 0.1)
     assert (command.linear, command.angular, command.reason) == (0.0, 0.0, 'intention rule differs')

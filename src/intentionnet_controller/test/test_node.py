@@ -132,7 +132,8 @@ def test_node_refuses_to_drive_under_another_intention_rule_than_its_checkpoints
     command = [str(NODE), '--ros-args', '-p', f'checkpoint:={checkpoint}', '-p', 'intention_timeout_s:=0.0',
                '-p', 'status_rate_hz:=5.0']
     with node_processes(command):
-        # frames before the latched rule arrives (separate topics) are not driven either: the node waits for it
+        # the latched rule and the first frames travel on separate topics: drive only once the rule has arrived
+        wait_for(lambda: 'rule_differences' in status, 60.0, 'the rule received', probe.spin)
         wait_for(lambda: status.get('state') == 'intention rule differs' and int(status['frames']) > 3, 60.0,
                  'the rule refused', drive)
         assert status['rule_differences'] == 'max_influence_radius_m: 5.0 -> 17.0'

@@ -21,7 +21,7 @@ def on_the_spot_if_tight(linear: float, angular: float, tight_arc_radius_m: floa
 
 @dataclass
 class Command:
-    """A velocity to publish and, for a zero command, the reason."""
+    """A velocity to publish and, for one the network did not give (zero or a turn round), the reason."""
 
     linear: float
     angular: float
@@ -96,11 +96,11 @@ class ControllerCore:
             return self._override('no intention yet')
         if self.intention_timeout_s > 0 and now - self.intention_time > self.intention_timeout_s:
             return self._override('intention stale')
-        if isinstance(self.intention, str) and self.intention == 'stop':
+        word = self.intention if isinstance(self.intention, str) else None   # None: an LPE image
+        if word == 'stop':
             return self._override('stop')
-        if self.turning_round and self.turn_round_radps > 0 and isinstance(self.intention, str) \
-                and self.intention in TURN_SIDES:
-            return self._override('turning round', TURN_SIDES[self.intention] * self.turn_round_radps)
+        if self.turning_round and self.turn_round_radps > 0 and word in TURN_SIDES:
+            return self._override('turning round', TURN_SIDES[word] * self.turn_round_radps)
         if self.last.reason or (self.frames - 1) % self.frame_stride == 0:
             started = time.perf_counter()
             linear, angular = self.policy.step(images, self.intention)

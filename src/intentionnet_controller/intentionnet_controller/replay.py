@@ -76,7 +76,7 @@ def replay(bag: str | Path, checkpoint: str | Path, stride: int | None = None, c
         rows.append({'stamp_s': stamp_s, 'sequence': run_of[i], 'intention': frame.intention,
                      'recorded_linear': frame.linear, 'recorded_angular': frame.angular,
                      'predicted_linear': command.linear, 'predicted_angular': command.angular,
-                     'zero_reason': command.reason})
+                     'override_reason': command.reason})
         bar.update()
     bar.close()
     wall = time.perf_counter() - started

@@ -34,8 +34,9 @@ def test_replay_stands_still_on_stop_as_the_controller_node_does(checkpoint, tmp
     result, rows = replay(bag, checkpoint, progress=False)
     stopped = [r for r in rows if r['intention'] == 'stop']
     assert len(stopped) == 15 and len(rows) == 60
-    assert all((r['predicted_linear'], r['predicted_angular'], r['zero_reason']) == (0.0, 0.0, 'stop') for r in stopped)
-    assert all(r['zero_reason'] == '' for r in rows if r['intention'] != 'stop')
+    assert all((r['predicted_linear'], r['predicted_angular'], r['override_reason']) == (0.0, 0.0, 'stop')
+               for r in stopped)
+    assert all(r['override_reason'] == '' for r in rows if r['intention'] != 'stop')
     assert result['per_intention']['stop']['mae_linear_mps'] == 0.0
 
 

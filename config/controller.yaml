@@ -11,5 +11,7 @@
     tight_arc_radius_m: 0.0                # arcs tighter than this are turned on the spot (0: as the network says)
     turn_round_radps: 0.9                  # while the planner turns the robot round: on the spot at this rate (the
                                            # expert's); 0: the network turns round (models/decision_sim.md, s18)
+    require_intention_rule: true           # a checkpoint that records its DLM rule waits for intention/rule (the
+                                           # planner's, or teleop's {}): no words under an unchecked rule at start
     watchdog_rate_hz: 10.0
     status_rate_hz: 1.0

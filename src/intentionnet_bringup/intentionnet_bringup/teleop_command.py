@@ -16,7 +16,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `teleop` subcommand."""
     parser = subparsers.add_parser(
         'teleop', help='send DLM intentions and a velocity override from the keyboard',
-        description='Replaces the planner as the source of intention/dlm, and overrides the controller through '
+        description='Replaces the planner as the source of intention/dlm (and latches an operator\'s empty '
+                    'intention/rule, {}, which every checkpoint drives under), and overrides the controller through '
                     'cmd_vel/teleop (the cmd_vel_mux gives it priority while keys are held). ' + HELP,
         formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--rate', type=float, default=10.0, help='publishing rate in Hz (default 10)')
@@ -33,10 +34,17 @@ def run(args: argparse.Namespace) -> int:
         return 2
     import rclpy
     from geometry_msgs.msg import Twist
+    from rclpy.qos import DurabilityPolicy, QoSProfile
     from std_msgs.msg import String
+
+    from intentionnet_common.intention_rule import OPERATOR_RULE, encode_rule
     rclpy.init()
     node = rclpy.create_node('teleop', namespace=args.namespace or None)
     intention_pub = node.create_publisher(String, 'intention/dlm', 10)
+    # a person's words follow no planner rule: latch the empty one so the controller drives them
+    latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    rule_pub = node.create_publisher(String, 'intention/rule', latched)
+    rule_pub.publish(String(data=encode_rule(OPERATOR_RULE)))
     twist_pub = node.create_publisher(Twist, 'cmd_vel/teleop', 10)
     state, last_motion = TeleopState(), 0.0
     print(HELP)

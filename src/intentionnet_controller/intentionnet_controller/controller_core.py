@@ -38,6 +38,8 @@ class ControllerCore:
     frame_stride: int = 1          # run the network on every n-th frame, repeat its command in between
     trained_rule: dict | None = None   # the DLM rule its training words were issued under (None: not recorded)
     rule_conflict: str = ''        # why the planner's rule is not that one ('' while none is known to differ)
+    rule_required: bool = False    # a checkpoint that records its rule waits for one (planner's or operator's)
+    rule_known: bool = False       # an intention/rule message has arrived
     tight_arc_radius_m: float = 0.0   # an arc tighter than this is turned on the spot (0: commands as the net says)
     turn_round_radps: float = 0.0  # while the planner turns the robot round: on the spot at this rate (0: the net)
     turning_round: bool = False    # the planner's left / right means "turn round towards the route behind you"
@@ -60,6 +62,7 @@ class ControllerCore:
         other moments than it learned, so it does not drive."""
         differences = [] if self.trained_rule is None else rule_differences(self.trained_rule, rule)
         self.rule_conflict = '; '.join(differences)
+        self.rule_known = True
 
     def on_rule_message(self, text: str) -> None:
         """An `intention/rule` message: an unreadable one is a conflict too, so the policy does not drive."""
@@ -92,6 +95,8 @@ class ControllerCore:
         self.frames += 1
         if self.rule_conflict:
             return self._override('intention rule differs')
+        if self.rule_required and self.trained_rule is not None and not self.rule_known:
+            return self._override('no intention rule yet')
         if self.intention is None:
             return self._override('no intention yet')
         if self.intention_timeout_s > 0 and now - self.intention_time > self.intention_timeout_s:

@@ -33,6 +33,8 @@ PARAMS = {
                                 0.0, 5.0),
     'turn_round_radps': Param(0.0, 'while the planner turns the robot round (intention/turn_round), turn on the spot '
                               'at this rate instead of running the network (0: the network turns round)', 0.0, 3.0),
+    'require_intention_rule': Param(True, 'a checkpoint that records its DLM rule commands zero until intention/rule '
+                                    'has arrived (the planner\'s, or {} from `intentionnet teleop`)', read_only=True),
     'watchdog_rate_hz': Param(10.0, 'rate of the staleness check and of zero commands while stale', 1.0, 100.0),
     'status_rate_hz': Param(1.0, 'rate of ~/status', 0.1, 10.0),
 }
@@ -61,6 +63,7 @@ class ControllerNode(Node):
         stride = p['frame_stride'] or int(policy.metadata.get('dataset', {}).get('frame_stride', 1))
         self.core = ControllerCore(policy, p['camera_timeout_s'], p['intention_timeout_s'], stride,
                                    trained_rule=policy.metadata.get('dataset', {}).get('intention_rule'),
+                                   rule_required=p['require_intention_rule'],
                                    tight_arc_radius_m=p['tight_arc_radius_m'], turn_round_radps=p['turn_round_radps'])
         self.sync = ApproximateSync(list(CAMERAS), p['sync_slop_s'])
         self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', QoSProfile(depth=10))

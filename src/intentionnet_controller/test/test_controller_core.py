@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+from intentionnet_common.intention_rule import OPERATOR_RULE, encode_rule
 from intentionnet_controller.controller_core import ControllerCore
 from intentionnet_controller.sync import ApproximateSync
 
@@ -82,6 +83,21 @@ def test_core_without_a_recorded_rule_drives_under_any():
     core.on_intention('forward', 0.0)
     core.on_rule({'max_influence_radius_m': 17.0})
     assert core.on_frame((), 0.1).linear == 0.5
+
+
+def test_core_that_requires_a_rule_waits_for_one_and_drives_an_operators():
+    """At start-up the words and the latched rule arrive on separate topics: no word is driven under an unchecked
+    rule, and an operator's empty rule (teleop) is one."""
+    core = ControllerCore(FakePolicy([(0.5, 0.1)] * 2), camera_timeout_s=1.0, intention_timeout_s=0.0,
+                          trained_rule={'turn_threshold_deg': 30.0}, rule_required=True)
+    core.on_intention('forward', 0.0)
+    assert core.on_frame((), 0.1).reason == 'no intention rule yet' and core.policy.calls == 0
+    core.on_rule_message(encode_rule(OPERATOR_RULE))
+    assert core.on_frame((), 0.2).linear == 0.5
+    unrecorded = ControllerCore(FakePolicy([(0.5, 0.1)]), camera_timeout_s=1.0, intention_timeout_s=0.0,
+                                rule_required=True)
+    unrecorded.on_intention('forward', 0.0)
+    assert unrecorded.on_frame((), 0.1).linear == 0.5
 
 
 def test_core_turns_arcs_tighter_than_the_radius_on_the_spot():

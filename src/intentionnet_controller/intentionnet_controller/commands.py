@@ -141,14 +141,18 @@ def _torchrun(args: argparse.Namespace, nproc: int) -> int:
 
 
 def register_export(subparsers) -> None:
-    """`intentionnet export --checkpoint FILE --out DIR`."""
+    """`intentionnet export --checkpoint FILE --out DIR [--format torchscript|onnx]`."""
     parser = subparsers.add_parser(
-        'export', help='export a checkpoint to TorchScript for the robot (no Python model code needed)',
-        description='Traces one step of the network per intention into DIR/<intention>.ts (TorchScript). Each '
-                    'takes (images (1, cameras, 3, S, S) normalised, *memories) and returns (normalised velocity, '
-                    '*memories); DIR/export.json lists the memory shapes, normalisation and velocity scales.')
+        'export', help='export a checkpoint to TorchScript or ONNX for the robot (no Python model code needed)',
+        description='Traces one step of the network per intention into DIR/<intention>.ts (TorchScript, for '
+                    'libtorch) or DIR/<intention>.onnx (ONNX, for TensorRT or onnxruntime; checked against the '
+                    'eager model with onnxruntime). Each takes (images (1, cameras, 3, S, S) normalised, *memories) '
+                    'and returns (normalised velocity, *memories); an LPE network takes (images, lpe). '
+                    'DIR/export.json lists the files, memory shapes, normalisation and velocity scales.')
     parser.add_argument('--checkpoint', required=True, metavar='FILE')
     parser.add_argument('--out', required=True, metavar='DIR')
+    parser.add_argument('--format', choices=('torchscript', 'onnx'), default='torchscript',
+                        help='torchscript (default) or onnx')
     parser.add_argument('--json', action='store_true', help='print what was written as JSON')
     parser.set_defaults(func=run_export)
 
@@ -156,11 +160,11 @@ def register_export(subparsers) -> None:
 def run_export(args: argparse.Namespace) -> int:
     """Export, then say what was written."""
     from .checkpoint import CheckpointError
-    from .export import export_torchscript
+    from .export import ExportError, export_model
 
     try:
-        manifest = export_torchscript(args.checkpoint, args.out)
-    except (CheckpointError, OSError) as exc:
+        manifest = export_model(args.checkpoint, args.out, args.format)
+    except (CheckpointError, ExportError, OSError) as exc:
         return _fail(exc)
     print(json.dumps(manifest, indent=2) if args.json else f'{args.out}: {", ".join(manifest["files"])}')
     return 0

@@ -1,4 +1,5 @@
-"""TorchScript export for the robot: one traced step per intention, memories passed in and out explicitly."""
+"""Export for the robot: one traced step per intention, memories passed in and out explicitly, as TorchScript
+(libtorch on the Jetson) or ONNX (TensorRT, onnxruntime); an ONNX export is checked against the eager model."""
 
 from __future__ import annotations
 
@@ -9,10 +10,20 @@ import warnings
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import torch
 from torch import Tensor, nn
 
 from .checkpoint import model_from_checkpoint
+
+FORMATS = ('torchscript', 'onnx')
+SUFFIX = {'torchscript': '.ts', 'onnx': '.onnx'}
+ONNX_OPSET = 17           # TensorRT 8.5 (JetPack 5, the Xavier's last) reads up to 17
+ONNX_TOLERANCE = 1e-4     # largest difference from the eager model an ONNX export may show
+
+
+class ExportError(RuntimeError):
+    """An export that does not reproduce its checkpoint."""
 
 
 def flatten_state(state: list) -> list[Tensor]:
@@ -40,37 +51,89 @@ class FixedIntentionStep(nn.Module):
         return (out, *flatten_state(new_state)) if new_state is not None else (out,)
 
 
-def export_torchscript(checkpoint: str | Path, out_dir: str | Path) -> dict[str, Any]:
-    """Write OUT/<intention>.ts (or OUT/lpe.ts) and OUT/export.json, atomically."""
+class LpeStep(nn.Module):
+    """One step of an LPE network (no memory to pass); build it in eval mode: torch.onnx.export restores the
+    wrapper's mode to the whole tree afterwards."""
+
+    def __init__(self, model: nn.Module):
+        super().__init__()
+        self.model = model
+
+    def forward(self, images: Tensor, lpe: Tensor) -> Tensor:
+        return self.model.step(images, lpe, None, None)[0]
+
+
+def check_onnx(path: Path, module: nn.Module, inputs: tuple[Tensor, ...]) -> float:
+    """The largest difference between onnxruntime and the eager module on these inputs; ExportError past the
+    tolerance (an operator the exporter translated wrongly would otherwise reach the robot)."""
+    import onnxruntime
+
+    session = onnxruntime.InferenceSession(str(path), providers=['CPUExecutionProvider'])
+    feeds = {arg.name: value.numpy() for arg, value in zip(session.get_inputs(), inputs, strict=True)}
+    expected = module(*inputs)
+    expected = expected if isinstance(expected, tuple) else (expected,)
+    error = max(float(np.abs(got - want.numpy()).max())
+                for got, want in zip(session.run(None, feeds), expected, strict=True))
+    if not error <= ONNX_TOLERANCE:
+        raise ExportError(f'{path.name}: onnxruntime differs from the eager model by {error:.3g} '
+                          f'(tolerance {ONNX_TOLERANCE})')
+    return error
+
+
+def write_step(module: nn.Module, inputs: tuple[Tensor, ...], names: tuple[list[str], list[str]], path: Path,
+               fmt: str) -> float | None:
+    """Trace one step into `path`; for ONNX, the difference from the eager model."""
+    if fmt == 'torchscript':
+        torch.jit.trace(module, inputs, check_trace=False).save(str(path))
+        return None
+    torch.onnx.export(module, inputs, str(path), dynamo=False, opset_version=ONNX_OPSET, input_names=names[0],
+                      output_names=names[1])   # the data-dependent intention rows defeat torch.export
+    return check_onnx(path, module, inputs)
+
+
+def step_modules(model: nn.Module, cfg: dict[str, Any]) -> tuple[list, list[list[int]]]:
+    """(file stem, module, example inputs, (input names, output names)) per step file, and the memory shapes."""
+    size, cams = cfg['image_size'], len(cfg['cameras'])
+    images = torch.rand(1, cams, 3, size, size)
+    if model.intention_kind == 'lpe':
+        lpe = torch.rand(1, 3, size, size)
+        return [('lpe', LpeStep(model).eval(), (images, lpe), (['images', 'lpe'], ['command']))], []
+    state = model.step(images, torch.zeros(1, dtype=torch.long), None, None)[1]
+    flat = flatten_state(state) if state is not None else []
+    memory_in = [f'memory_in_{i}' for i in range(len(flat))]
+    memory_out = [f'memory_out_{i}' for i in range(len(flat))]
+    steps = [(word, FixedIntentionStep(model, k, len(state or []), len(cfg['intentions'])).eval(), (images, *flat),
+              (['images', *memory_in], ['command', *memory_out])) for k, word in enumerate(cfg['intentions'])]
+    return steps, [list(t.shape) for t in flat]
+
+
+def export_model(checkpoint: str | Path, out_dir: str | Path, fmt: str = 'torchscript') -> dict[str, Any]:
+    """Write OUT/<intention>.ts|.onnx (or OUT/lpe.*) and OUT/export.json, atomically."""
+    if fmt not in FORMATS:
+        raise ValueError(f'export format must be one of {", ".join(FORMATS)}, got {fmt!r}')
     model, cfg, _payload = model_from_checkpoint(checkpoint)
     model.eval()
-    size, cams = cfg['image_size'], len(cfg['cameras'])
-    images = torch.zeros(1, cams, 3, size, size)
     out_dir = Path(out_dir)
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f'.{out_dir.name}.tmp-', dir=out_dir.parent))
-    manifest: dict[str, Any] = {'architecture': cfg['architecture'], 'image_size': size, 'cameras': cfg['cameras'],
-                                'mean': cfg['mean'], 'std': cfg['std'], 'max_linear_mps': cfg['max_linear_mps'],
-                                'max_angular_radps': cfg['max_angular_radps'], 'files': [], 'memory_shapes': []}
+    manifest: dict[str, Any] = {'format': fmt, 'architecture': cfg['architecture'], 'image_size': cfg['image_size'],
+                                'cameras': cfg['cameras'], 'mean': cfg['mean'], 'std': cfg['std'],
+                                'max_linear_mps': cfg['max_linear_mps'],
+                                'max_angular_radps': cfg['max_angular_radps'], 'files': []}
     try:
         with torch.no_grad(), warnings.catch_warnings():
             warnings.simplefilter('ignore', torch.jit.TracerWarning)
             warnings.simplefilter('ignore', DeprecationWarning)  # TorchScript still loads on the Jetson's torch
-            if model.intention_kind == 'lpe':
-                traced = torch.jit.trace(lambda x, lpe: model.step(x, lpe, None, None)[0],
-                                         (images, torch.zeros(1, 3, size, size)), check_trace=False)
-                traced.save(str(tmp / 'lpe.ts'))
-                manifest['files'].append('lpe.ts')
-            else:
-                state = model.step(images, torch.zeros(1, dtype=torch.long), None, None)[1]
-                flat = flatten_state(state) if state is not None else []
-                manifest['memory_shapes'] = [list(t.shape) for t in flat]
-                blocks = len(state) if state is not None else 0
-                for k, word in enumerate(cfg['intentions']):
-                    step = FixedIntentionStep(model, k, blocks, len(cfg['intentions'])).eval()
-                    zeros = tuple(torch.zeros_like(t) for t in flat)
-                    torch.jit.trace(step, (images, *zeros), check_trace=False).save(str(tmp / f'{word}.ts'))
-                    manifest['files'].append(f'{word}.ts')
+            warnings.simplefilter('ignore', FutureWarning)       # the TorchScript-based ONNX exporter is pinned
+            steps, manifest['memory_shapes'] = step_modules(model, cfg)
+            errors = {}
+            for stem, module, inputs, names in steps:
+                name = stem + SUFFIX[fmt]
+                errors[name] = write_step(module, inputs, names, tmp / name, fmt)
+                manifest['files'].append(name)
+            if fmt == 'onnx':
+                manifest.update(opset=ONNX_OPSET, inputs=steps[0][3][0], outputs=steps[0][3][1],
+                                max_abs_error=max(errors.values()))
         (tmp / 'export.json').write_text(json.dumps(manifest, indent=2))
         if out_dir.exists():
             shutil.rmtree(out_dir)

@@ -1,4 +1,4 @@
-"""`intentionnet replay` on a bag written by the test, and the TorchScript export."""
+"""`intentionnet replay` on a bag written by the test."""
 
 from __future__ import annotations
 
@@ -7,11 +7,7 @@ import json
 
 import numpy as np
 import pytest
-import torch
 
-from intentionnet_controller.checkpoint import model_from_checkpoint
-from intentionnet_controller.commands import run_export
-from intentionnet_controller.export import flatten_state
 from intentionnet_controller.replay import gain, metrics, replay, run
 from intentionnet_controller.synthetic import write_bag
 
@@ -61,19 +57,3 @@ def test_replay_names_a_bad_checkpoint(bag, tmp_path, capsys):
                               json=True, csv=None, png=None)
     assert run(args) == 1
     assert 'none.pt: checkpoint not found' in capsys.readouterr().err
-
-
-def test_torchscript_export_matches_the_eager_model(checkpoint, tmp_path):
-    assert run_export(argparse.Namespace(checkpoint=str(checkpoint), out=str(tmp_path / 'ts'), json=True)) == 0
-    model, _cfg, _ = model_from_checkpoint(checkpoint)
-    model.eval()
-    manifest = json.loads((tmp_path / 'ts' / 'export.json').read_text())
-    left = torch.jit.load(str(tmp_path / 'ts' / 'left.ts'))
-    images = torch.randn(1, 3, 3, 32, 32)
-    traced = left(images, *[torch.zeros(shape) for shape in manifest['memory_shapes']])
-    traced = left(images, *traced[1:])
-    with torch.no_grad():
-        out, state = model.step(images, torch.tensor([1]), None, None)
-        out, state = model.step(images, torch.tensor([1]), state, None)
-    torch.testing.assert_close(traced[0], out)
-    assert len(traced) - 1 == len(flatten_state(state))

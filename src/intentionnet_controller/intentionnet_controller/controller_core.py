@@ -43,6 +43,7 @@ class ControllerCore:
     tight_arc_radius_m: float = 0.0   # an arc tighter than this is turned on the spot (0: commands as the net says)
     turn_round_radps: float = 0.0  # while the planner turns the robot round: on the spot at this rate (0: the net)
     turning_round: bool = False    # the planner's left / right means "turn round towards the route behind you"
+    planner_word: str | None = None   # beside an LPE image, the planner's DLM word: the side of a turn round
     intention: Any = None
     intention_time: float = -math.inf
     frame_time: float = -math.inf
@@ -79,6 +80,11 @@ class ControllerCore:
         also spins at junctions."""
         self.turning_round = turning
 
+    def on_planner_word(self, word: str) -> None:
+        """The planner's DLM word while an LPE policy drives: an LPE image has no side to turn round to, the word
+        has."""
+        self.planner_word = word
+
     def _override(self, reason: str, angular: float = 0.0) -> Command:
         """A command the network did not give (zero, or a turn on the spot); memories are cleared so a resumed run
         starts from a clean history."""
@@ -104,8 +110,9 @@ class ControllerCore:
         word = self.intention if isinstance(self.intention, str) else None   # None: an LPE image
         if word == 'stop':
             return self._override('stop')
-        if self.turning_round and self.turn_round_radps > 0 and word in TURN_SIDES:
-            return self._override('turning round', TURN_SIDES[word] * self.turn_round_radps)
+        side = self.planner_word if word is None else word
+        if self.turning_round and self.turn_round_radps > 0 and side in TURN_SIDES:
+            return self._override('turning round', TURN_SIDES[side] * self.turn_round_radps)
         if self.last.reason or (self.frames - 1) % self.frame_stride == 0:
             started = time.perf_counter()
             linear, angular = self.policy.step(images, self.intention)

@@ -71,20 +71,25 @@ class ControllerNode(Node):
         for camera in CAMERAS:
             self.create_subscription(Image, f'camera/{camera}/image_raw',
                                      lambda msg, c=camera: self.on_image(c, msg), qos_profile_sensor_data)
-        if policy.intention_kind == 'lpe':
+        self.lpe = policy.intention_kind == 'lpe'
+        if self.lpe:
             self.create_subscription(Image, 'intention/lpe', self.on_lpe, QoSProfile(depth=10))
         else:
-            self.create_subscription(String, 'intention/dlm', self.on_dlm, QoSProfile(depth=10))
-            self.create_subscription(Bool, 'intention/turn_round', lambda msg: self.core.on_turn_round(msg.data),
-                                     QoSProfile(depth=10))
             latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
             self.create_subscription(String, 'intention/rule', self.on_rule, latched)
+        self.create_subscription(String, 'intention/dlm', self.on_dlm, QoSProfile(depth=10))
+        self.create_subscription(Bool, 'intention/turn_round', lambda msg: self.core.on_turn_round(msg.data),
+                                 QoSProfile(depth=10))
         self.create_timer(1.0 / p['watchdog_rate_hz'], self.on_watchdog)
         self.create_timer(1.0 / p['status_rate_hz'], self.on_status)
         self.checkpoint, self.stride = p['checkpoint'], stride
 
     def on_dlm(self, msg: String) -> None:
-        self.core.on_intention(msg.data.strip(), time.monotonic())
+        """The planner's word: the intention of a DLM policy; beside an LPE image, the side of a turn round."""
+        if self.lpe:
+            self.core.on_planner_word(msg.data.strip())
+        else:
+            self.core.on_intention(msg.data.strip(), time.monotonic())
 
     def on_rule(self, msg: String) -> None:
         """The planner's DLM rule: refuse to drive (zero, ERROR status) under another than the checkpoint's."""

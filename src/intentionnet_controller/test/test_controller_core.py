@@ -130,3 +130,16 @@ def test_core_turns_round_on_the_spot_while_the_planner_says_so():
     left_to_the_net.on_intention('left', 0.0)
     left_to_the_net.on_turn_round(True)
     assert left_to_the_net.on_frame((), 0.1).linear == 0.4
+
+
+def test_core_turns_an_lpe_policy_round_to_the_side_of_the_planners_word():
+    """An LPE image has no side: the planner's word beside it says which way the turn round goes."""
+    policy = FakePolicy([(0.4, 0.2)] * 2)
+    core = ControllerCore(policy, camera_timeout_s=1.0, intention_timeout_s=0.0, turn_round_radps=0.8)
+    core.on_intention(object(), 0.0)   # an LPE image
+    core.on_turn_round(True)
+    assert core.on_frame((), 0.1).linear == 0.4   # no word yet: the network drives
+    core.on_planner_word('right')
+    assert (core.on_frame((), 0.2).angular, core.status()[0]) == (-0.8, 'turning round')
+    core.on_turn_round(False)
+    assert (core.on_frame((), 0.3).linear, policy.calls) == (0.4, 2)

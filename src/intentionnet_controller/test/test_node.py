@@ -142,6 +142,42 @@ def test_node_refuses_to_drive_under_another_intention_rule_than_its_checkpoints
         wait_for(lambda: status.get('state') == 'driving', 30.0, 'driving under its own rule', drive)
 
 
+def test_an_lpe_node_drives_the_image_and_turns_round_to_the_side_of_the_planners_word(ros, tmp_path):
+    """An LPE image has no side: the node reads it from intention/dlm while intention/turn_round holds."""
+    import torch
+    from conftest import tiny_config
+
+    from intentionnet_controller.checkpoint import checkpoint_dict, save_checkpoint
+    from intentionnet_controller.config import load_config
+    from intentionnet_controller.models import build_model
+
+    torch.manual_seed(0)
+    cfg = load_config(tiny_config('intentionnet_lpe'))['model']
+    checkpoint = tmp_path / 'lpe.pt'
+    save_checkpoint(checkpoint, checkpoint_dict(build_model(cfg), cfg, dataset={'frame_stride': 1}))
+    probe = ControllerProbe(ros)
+    lpe = ros.create_publisher(Image, 'intention/lpe', QoSProfile(depth=10))
+
+    def drive(word: str, turning_round: bool):
+        publish = probe.drive(word, turning_round)
+
+        def poll() -> None:
+            lpe.publish(image(time.time_ns(), 1))
+            publish()
+        return poll
+
+    command = [str(NODE), '--ros-args', '-p', f'checkpoint:={checkpoint}', '-p', 'intention_timeout_s:=0.0',
+               '-p', 'status_rate_hz:=5.0', '-p', 'turn_round_radps:=0.6']
+    with node_processes(command):
+        wait_for(lambda: lpe.get_subscription_count() > 0 and probe.turn_round.get_subscription_count() > 0, 60.0,
+                 'controller_node to start', probe.spin)
+        wait_for(lambda: probe.status.get('state') == 'driving' and int(probe.status['steps']) > 3, 60.0,
+                 'driving on the LPE image', drive('forward', False))
+        wait_for(lambda: probe.status.get('state') == 'turning round' and probe.received
+                 and (probe.received[-1].linear.x, probe.received[-1].angular.z) == (0.0, -0.6), 30.0,
+                 'a turn round to the right', drive('right', True))
+
+
 def test_play_republishes_a_bag_on_its_topics(ros, bag):
     received = []
     ros.create_subscription(Twist, 'cmd_vel', received.append, QoSProfile(depth=200))

@@ -322,7 +322,11 @@ class Episode:
         it (on `stop` it stands still), a baseline sees the route and the scan."""
         word = state.word
         if isinstance(controller, ControllerCore):
-            controller.on_intention(lpe if _is_lpe(controller.policy) else word, self.sim.time)
+            if _is_lpe(controller.policy):
+                controller.on_intention(lpe, self.sim.time)
+                controller.on_planner_word(word)
+            else:
+                controller.on_intention(word, self.sim.time)
             controller.on_turn_round(state.turning_round)
             command = controller.on_frame(images, self.sim.time)
             return command.linear, command.angular

@@ -73,7 +73,7 @@ class ControllerNode(Node):
                                      lambda msg, c=camera: self.on_image(c, msg), qos_profile_sensor_data)
         self.lpe = policy.intention_kind == 'lpe'
         if self.lpe:
-            self.create_subscription(Image, 'intention/lpe', self.on_lpe, QoSProfile(depth=10))
+            self.create_subscription(Image, 'intention/lpe', self.on_lpe, qos_profile_sensor_data)  # as the planner
         else:
             latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
             self.create_subscription(String, 'intention/rule', self.on_rule, latched)

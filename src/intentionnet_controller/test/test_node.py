@@ -156,7 +156,7 @@ def test_an_lpe_node_drives_the_image_and_turns_round_to_the_side_of_the_planner
     checkpoint = tmp_path / 'lpe.pt'
     save_checkpoint(checkpoint, checkpoint_dict(build_model(cfg), cfg, dataset={'frame_stride': 1}))
     probe = ControllerProbe(ros)
-    lpe = ros.create_publisher(Image, 'intention/lpe', QoSProfile(depth=10))
+    lpe = ros.create_publisher(Image, 'intention/lpe', qos_profile_sensor_data)   # as the planner publishes it
 
     def drive(word: str, turning_round: bool):
         publish = probe.drive(word, turning_round)

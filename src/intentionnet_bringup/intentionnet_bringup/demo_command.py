@@ -27,7 +27,8 @@ def register_demo(subparsers: argparse._SubParsersAction) -> None:
     demo.add_argument('--controller', choices=('decision', 'dwa', 'pid'), default='decision',
                       help='the learned DECISION controller or a classical baseline (default: decision)')
     demo.add_argument('--checkpoint', metavar='FILE',
-                      help='a DECISION checkpoint other than the shipped one (config/demo.yaml)')
+                      help='a learned controller other than the shipped DECISION (config/demo.yaml): another '
+                           'DECISION checkpoint, or models/lpe_sim.pt for the LPE-steered one')
     demo.add_argument('--rtf', type=float, help='real-time factor of the simulation (default from config/demo.yaml)')
     demo.add_argument('--seed', type=int, default=0, help='seed of the world appearance and the sensor noise')
     demo.add_argument('--json', action='store_true', help='print the metrics as JSON at the end')

@@ -8,7 +8,7 @@ import shutil
 import tempfile
 import warnings
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import torch
@@ -20,6 +20,16 @@ FORMATS = ('torchscript', 'onnx')
 SUFFIX = {'torchscript': '.ts', 'onnx': '.onnx'}
 ONNX_OPSET = 17           # TensorRT 8.5 (JetPack 5, the Xavier's last) reads up to 17
 ONNX_TOLERANCE = 1e-4     # largest difference from the eager model an ONNX export may show
+
+
+class Step(NamedTuple):
+    """One file to write: the traced module, example inputs, and the names of its inputs and outputs."""
+
+    stem: str
+    module: nn.Module
+    inputs: tuple[Tensor, ...]
+    input_names: list[str]
+    output_names: list[str]
 
 
 class ExportError(RuntimeError):
@@ -80,30 +90,31 @@ def check_onnx(path: Path, module: nn.Module, inputs: tuple[Tensor, ...]) -> flo
     return error
 
 
-def write_step(module: nn.Module, inputs: tuple[Tensor, ...], names: tuple[list[str], list[str]], path: Path,
-               fmt: str) -> float | None:
+def write_step(step: Step, path: Path, fmt: str) -> float | None:
     """Trace one step into `path`; for ONNX, the difference from the eager model."""
     if fmt == 'torchscript':
-        torch.jit.trace(module, inputs, check_trace=False).save(str(path))
+        torch.jit.trace(step.module, step.inputs, check_trace=False).save(str(path))
         return None
-    torch.onnx.export(module, inputs, str(path), dynamo=False, opset_version=ONNX_OPSET, input_names=names[0],
-                      output_names=names[1])   # the data-dependent intention rows defeat torch.export
-    return check_onnx(path, module, inputs)
+    # the TorchScript-based exporter: the per-intention rows depend on the data and defeat torch.export
+    torch.onnx.export(step.module, step.inputs, str(path), dynamo=False, opset_version=ONNX_OPSET,
+                      input_names=step.input_names, output_names=step.output_names)
+    return check_onnx(path, step.module, step.inputs)
 
 
-def step_modules(model: nn.Module, cfg: dict[str, Any]) -> tuple[list, list[list[int]]]:
-    """(file stem, module, example inputs, (input names, output names)) per step file, and the memory shapes."""
+def step_modules(model: nn.Module, cfg: dict[str, Any]) -> tuple[list[Step], list[list[int]]]:
+    """The step files to write, and the memory shapes they pass in and out."""
     size, cams = cfg['image_size'], len(cfg['cameras'])
     images = torch.rand(1, cams, 3, size, size)
     if model.intention_kind == 'lpe':
         lpe = torch.rand(1, 3, size, size)
-        return [('lpe', LpeStep(model).eval(), (images, lpe), (['images', 'lpe'], ['command']))], []
+        return [Step('lpe', LpeStep(model).eval(), (images, lpe), ['images', 'lpe'], ['command'])], []
     state = model.step(images, torch.zeros(1, dtype=torch.long), None, None)[1]
     flat = flatten_state(state) if state is not None else []
     memory_in = [f'memory_in_{i}' for i in range(len(flat))]
     memory_out = [f'memory_out_{i}' for i in range(len(flat))]
-    steps = [(word, FixedIntentionStep(model, k, len(state or []), len(cfg['intentions'])).eval(), (images, *flat),
-              (['images', *memory_in], ['command', *memory_out])) for k, word in enumerate(cfg['intentions'])]
+    steps = [Step(word, FixedIntentionStep(model, k, len(state or []), len(cfg['intentions'])).eval(),
+                  (images, *flat), ['images', *memory_in], ['command', *memory_out])
+             for k, word in enumerate(cfg['intentions'])]
     return steps, [list(t.shape) for t in flat]
 
 
@@ -127,12 +138,12 @@ def export_model(checkpoint: str | Path, out_dir: str | Path, fmt: str = 'torchs
             warnings.simplefilter('ignore', FutureWarning)       # the TorchScript-based ONNX exporter is pinned
             steps, manifest['memory_shapes'] = step_modules(model, cfg)
             errors = {}
-            for stem, module, inputs, names in steps:
-                name = stem + SUFFIX[fmt]
-                errors[name] = write_step(module, inputs, names, tmp / name, fmt)
+            for step in steps:
+                name = step.stem + SUFFIX[fmt]
+                errors[name] = write_step(step, tmp / name, fmt)
                 manifest['files'].append(name)
             if fmt == 'onnx':
-                manifest.update(opset=ONNX_OPSET, inputs=steps[0][3][0], outputs=steps[0][3][1],
+                manifest.update(opset=ONNX_OPSET, inputs=steps[0].input_names, outputs=steps[0].output_names,
                                 max_abs_error=max(errors.values()))
         (tmp / 'export.json').write_text(json.dumps(manifest, indent=2))
         if out_dir.exists():

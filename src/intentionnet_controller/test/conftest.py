@@ -40,11 +40,15 @@ def dataset_dir(bag, tmp_path_factory):
     return out
 
 
+def save_tiny_checkpoint(path, architecture: str = 'decision', **dataset):
+    """An untrained tiny network (seed 0) saved as a checkpoint file; `dataset` adds to its dataset record."""
+    torch.manual_seed(0)
+    cfg = load_config(tiny_config(architecture))['model']
+    save_checkpoint(path, checkpoint_dict(build_model(cfg), cfg, dataset={'frame_stride': 1, **dataset}))
+    return path
+
+
 @pytest.fixture(scope='session')
 def checkpoint(tmp_path_factory):
     """An untrained tiny DECISION saved as a checkpoint file."""
-    torch.manual_seed(0)
-    cfg = load_config(tiny_config())['model']
-    path = tmp_path_factory.mktemp('ckpt') / 'decision.pt'
-    save_checkpoint(path, checkpoint_dict(build_model(cfg), cfg, dataset={'frame_stride': 1}))
-    return path
+    return save_tiny_checkpoint(tmp_path_factory.mktemp('ckpt') / 'decision.pt')

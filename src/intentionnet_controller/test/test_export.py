@@ -9,13 +9,11 @@ import numpy as np
 import onnxruntime
 import pytest
 import torch
-from conftest import tiny_config
+from conftest import save_tiny_checkpoint
 
 from intentionnet_controller import export
-from intentionnet_controller.checkpoint import checkpoint_dict, model_from_checkpoint, save_checkpoint
+from intentionnet_controller.checkpoint import model_from_checkpoint
 from intentionnet_controller.commands import run_export
-from intentionnet_controller.config import load_config
-from intentionnet_controller.models import build_model
 
 
 def two_eager_steps(checkpoint, images, intention):
@@ -59,9 +57,7 @@ def test_onnx_export_runs_in_onnxruntime_as_the_eager_model(checkpoint, tmp_path
 
 
 def test_onnx_export_of_an_lpe_network_takes_the_lpe_image(tmp_path):
-    cfg = load_config(tiny_config('intentionnet_lpe'))['model']
-    path = tmp_path / 'lpe.pt'
-    save_checkpoint(path, checkpoint_dict(build_model(cfg), cfg, dataset={'frame_stride': 1}))
+    path = save_tiny_checkpoint(tmp_path / 'lpe.pt', 'intentionnet_lpe')
     manifest = exported(path, tmp_path / 'onnx', 'onnx')
     assert manifest['files'] == ['lpe.onnx'] and manifest['inputs'] == ['images', 'lpe']
     assert manifest['memory_shapes'] == []

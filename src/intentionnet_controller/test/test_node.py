@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import rclpy
+from conftest import save_tiny_checkpoint
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist
 from rclpy.qos import DurabilityPolicy, QoSProfile, qos_profile_sensor_data
@@ -110,19 +111,8 @@ def test_node_commands_and_watchdog(ros, checkpoint):
 def test_node_refuses_to_drive_under_another_intention_rule_than_its_checkpoints(ros, tmp_path):
     """The planner latches the rule it issues words under on intention/rule; a checkpoint trained under another
     commands zero with an ERROR status naming the setting, and drives once the rule is its own."""
-    import torch
-    from conftest import tiny_config
-
-    from intentionnet_controller.checkpoint import checkpoint_dict, save_checkpoint
-    from intentionnet_controller.config import load_config
-    from intentionnet_controller.models import build_model
-
-    torch.manual_seed(0)
-    cfg = load_config(tiny_config())['model']
     trained = {'max_influence_radius_m': 5.0, 'turn_threshold_deg': 30.0}
-    checkpoint = tmp_path / 'decision.pt'
-    save_checkpoint(checkpoint, checkpoint_dict(build_model(cfg), cfg,
-                                                dataset={'frame_stride': 1, 'intention_rule': trained}))
+    checkpoint = save_tiny_checkpoint(tmp_path / 'decision.pt', intention_rule=trained)
     probe = ControllerProbe(ros)
     status, drive = probe.status, probe.drive('forward')
     rule = ros.create_publisher(String, 'intention/rule',
@@ -144,17 +134,7 @@ def test_node_refuses_to_drive_under_another_intention_rule_than_its_checkpoints
 
 def test_an_lpe_node_drives_the_image_and_turns_round_to_the_side_of_the_planners_word(ros, tmp_path):
     """An LPE image has no side: the node reads it from intention/dlm while intention/turn_round holds."""
-    import torch
-    from conftest import tiny_config
-
-    from intentionnet_controller.checkpoint import checkpoint_dict, save_checkpoint
-    from intentionnet_controller.config import load_config
-    from intentionnet_controller.models import build_model
-
-    torch.manual_seed(0)
-    cfg = load_config(tiny_config('intentionnet_lpe'))['model']
-    checkpoint = tmp_path / 'lpe.pt'
-    save_checkpoint(checkpoint, checkpoint_dict(build_model(cfg), cfg, dataset={'frame_stride': 1}))
+    checkpoint = save_tiny_checkpoint(tmp_path / 'lpe.pt', 'intentionnet_lpe')
     probe = ControllerProbe(ros)
     lpe = ros.create_publisher(Image, 'intention/lpe', qos_profile_sensor_data)   # as the planner publishes it
 

@@ -101,6 +101,7 @@ def run_stack(root: Path, profile_path: Path, site_path: Path, start_text: str |
         route = plan_route(site, start, goal) if start else None
         profile = load_profile(profile_path, root)
         _select_controller(profile, config['controllers'][controller], root)
+        described = _describe_controller(controller, config['controllers'][controller])
     except (SiteError, ConfigError, PlanningError, ValueError, KeyError) as exc:
         print(f'intentionnet: {exc}', file=sys.stderr)
         return 1
@@ -112,7 +113,7 @@ def run_stack(root: Path, profile_path: Path, site_path: Path, start_text: str |
     print(f'run folder: {run_dir}', file=info)
     if route:
         print(f'route: {route.length_m:.0f} m through {" -> ".join(_layers(route))}; {len(route.intentions)} '
-              f'intentions; controller {controller}; timeout {sim_timeout:.0f} s simulated', file=info)
+              f'intentions; controller {described}; timeout {sim_timeout:.0f} s simulated', file=info)
     policy = InterventionPolicy.from_mapping(config)
     try:
         with StackSession(profile, run_dir, overrides) as session:
@@ -124,7 +125,7 @@ def run_stack(root: Path, profile_path: Path, site_path: Path, start_text: str |
         return 1
     print(file=sys.stderr)
     metrics = write_results(run_dir, site, monitor, outcome,
-                            {'controller': controller, 'route_length_m': route.length_m if route else None,
+                            {'controller': described, 'route_length_m': route.length_m if route else None,
                              'clean_shutdown': session.clean, 'run_dir': str(run_dir)},
                             title=f'{label}: {outcome.reason}')
     print(json.dumps(metrics, indent=2) if as_json else _summary(metrics, run_dir))
@@ -144,6 +145,12 @@ def _select_controller(profile, choice: dict[str, Any], root: Path) -> None:
             raise ValueError(f'checkpoint {path} does not exist (config/demo.yaml: controllers, or --checkpoint)')
         spec.parameters['checkpoint'] = str(path)
         _check_trained_rule(path, profile)
+
+
+def _describe_controller(name: str, choice: dict[str, Any]) -> str:
+    """The controller node and, for a learned one, which checkpoint drives it (an LPE file runs in the same node)."""
+    checkpoint = choice.get('parameters', {}).get('checkpoint')
+    return f'{name} ({Path(checkpoint).name})' if checkpoint else name
 
 
 def _check_trained_rule(checkpoint: Path, profile) -> None:

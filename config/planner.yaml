@@ -22,6 +22,7 @@
     turn_lookahead_m: 2.0           # a turn is issued this far before its influence radius begins
     goal_radius_m: 1.0              # stop is issued within this distance of the goal along the route
     snap_distance_m: 1.0            # an end inside an obstacle moves to free space within this distance, else is rejected
+    centre_clearance_m: 1.1         # floor-plan paths are pulled off the walls up to this clearance, as the training routes
     gps_access_max_m: 60.0          # a gps: place farther than this from the walking graph is rejected
     exit_reach_m: 1.0               # an Exit counts as passed within this distance of it along the route
     progress_window_m: 8.0          # progress is searched this far ahead only, so a parallel path cannot capture it

@@ -12,7 +12,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-SAMPLE_SPACING_M = 0.25
+from intentionnet_planner.search.centring import clearance_at, clearance_field, relax
+from intentionnet_planner.search.config import PlannerConfig
+
+CENTRE_CLEARANCE_M = PlannerConfig().centre_clearance_m   # as the planner node centres the routes it gives
 TURN_MIN_DEG = 40.0
 
 
@@ -37,22 +40,7 @@ class RoutePlan:
 
 def clearance_m(grid) -> np.ndarray:
     """Distance from each cell centre to the nearest blocked or unknown cell, in metres."""
-    from scipy.ndimage import distance_transform_edt
-
-    passable = np.pad(grid.free & ~grid.unknown, 1, constant_values=False)
-    return (distance_transform_edt(passable)[1:-1, 1:-1] - 0.5) * grid.resolution
-
-
-def resample(polyline: np.ndarray, spacing: float = SAMPLE_SPACING_M) -> np.ndarray:
-    """Points every `spacing` metres along a polyline (end point kept)."""
-    polyline = np.asarray(polyline, float)
-    steps = np.linalg.norm(np.diff(polyline, axis=0), axis=1)
-    keep = np.concatenate([[True], steps > 1e-9])
-    polyline, cumulative = polyline[keep], np.concatenate([[0.0], np.cumsum(steps[steps > 1e-9])])
-    if len(polyline) < 2:
-        return polyline
-    s = np.append(np.arange(0.0, cumulative[-1], spacing), cumulative[-1])
-    return np.stack([np.interp(s, cumulative, polyline[:, 0]), np.interp(s, cumulative, polyline[:, 1])], axis=1)
+    return clearance_field(grid.free & ~grid.unknown, grid.resolution)
 
 
 def polyline_length(polyline: np.ndarray) -> float:
@@ -179,29 +167,10 @@ class RouteSampler:
         distances, _ = cKDTree(so_far[:-30] if len(so_far) > 40 else so_far[:1]).query(leg[len(leg) // 10:])
         return bool(np.mean(distances < radius_m) > 1 / 6)
 
-    def relax(self, polyline: np.ndarray, iterations: int = 60, wanted_clearance_m: float = 1.1) -> np.ndarray:
+    def relax(self, polyline: np.ndarray) -> np.ndarray:
         """Pull the route towards corridor centres and round its staircase corners (ends stay put)."""
-        from scipy.ndimage import map_coordinates
-
-        points = resample(polyline)
-        res, (x0, y0) = self.grid.resolution, self.grid.origin
-        grad_row, grad_col = np.gradient(np.minimum(self.clearance, wanted_clearance_m) / res)
-        for _ in range(iterations):
-            coords = np.stack([(points[:, 1] - y0) / res - 0.5, (points[:, 0] - x0) / res - 0.5])
-            push = np.stack([map_coordinates(grad_col, coords, order=1), map_coordinates(grad_row, coords, order=1)], 1)
-            smooth = np.zeros_like(points)
-            smooth[1:-1] = 0.5 * (points[:-2] + points[2:]) - points[1:-1]
-            step = 0.4 * smooth + 0.05 * push
-            step[[0, -1]] = 0.0
-            points = points + step
-        return resample(points)
+        return relax(polyline, self.clearance, self.grid.resolution, self.grid.origin, CENTRE_CLEARANCE_M)
 
     def clearance_at(self, points: np.ndarray) -> np.ndarray:
         """Clearance (m) at points, by nearest cell; zero off the grid."""
-        res, (x0, y0) = self.grid.resolution, self.grid.origin
-        rows = np.floor((points[:, 1] - y0) / res).astype(int)
-        cols = np.floor((points[:, 0] - x0) / res).astype(int)
-        inside = (rows >= 0) & (rows < self.clearance.shape[0]) & (cols >= 0) & (cols < self.clearance.shape[1])
-        out = np.zeros(len(points))
-        out[inside] = self.clearance[rows[inside], cols[inside]]
-        return out
+        return clearance_at(points, self.clearance, self.grid.resolution, self.grid.origin)

@@ -28,6 +28,7 @@ class PlannerConfig:
     turn_lookahead_m: float = 2.0
     goal_radius_m: float = 1.0
     snap_distance_m: float = 1.0
+    centre_clearance_m: float = 1.1
     gps_access_max_m: float = 60.0
     exit_reach_m: float = 1.0
     progress_window_m: float = 8.0
@@ -114,6 +115,8 @@ FIELD_HELP = {
     'turn_lookahead_m': 'a turn is issued this far before its influence radius begins',
     'goal_radius_m': 'stop is issued within this distance of the goal along the route',
     'snap_distance_m': 'an end inside an obstacle moves to free space within this distance, else is rejected',
+    'centre_clearance_m': 'floor-plan paths are pulled off the walls up to this clearance, as the training routes '
+                          '(an elastic band; 0: the A* path along the inflation edge)',
     'gps_access_max_m': 'a gps: place farther than this from the walking graph is rejected',
     'exit_reach_m': 'an Exit counts as passed within this distance of it along the route',
     'progress_window_m': 'progress is searched this far ahead only, so a parallel path cannot capture it',

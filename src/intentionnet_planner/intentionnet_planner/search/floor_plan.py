@@ -12,10 +12,12 @@ from intentionnet_planner.search.grid_astar import GridPlanner, PlanningError
 class FloorPlanSearch:
     """Shortest paths on a floor plan's inflated free space (OccupancyMap.planning_free)."""
 
-    def __init__(self, grid, snap_distance_m: float):
+    def __init__(self, grid, snap_distance_m: float, centre_clearance_m: float = 0.0):
         self.grid = grid
         self.snap_distance_m = snap_distance_m
+        self.centre_clearance_m = centre_clearance_m
         self.planner = GridPlanner(np.asarray(grid.planning_free, dtype=bool))
+        self._clearance: np.ndarray | None = None
 
     def snap(self, xy: Sequence[float], what: str) -> tuple[int, int]:
         """The free cell of a point, or the nearest one within snap_distance_m; else a clear error."""
@@ -36,8 +38,20 @@ class FloorPlanSearch:
         return origin + (cells[:, ::-1].astype(float) + 0.5) * resolution
 
     def cell_paths(self, start: tuple[int, int], goals: Sequence[tuple[int, int]]) -> list[np.ndarray | None]:
-        """Polylines between snapped cells (None where unreachable), sharing one A* frontier."""
-        return [None if cells is None else self.polyline(cells) for cells in self.planner.paths_from(start, goals)]
+        """Polylines between snapped cells (None where unreachable), sharing one A* frontier, centred when asked."""
+        return [None if cells is None else self.centred(self.polyline(cells))
+                for cells in self.planner.paths_from(start, goals)]
+
+    def centred(self, polyline: np.ndarray) -> np.ndarray:
+        """The path pulled towards corridor centres up to centre_clearance_m (unchanged at 0)."""
+        from intentionnet_planner.search.centring import centred_path, clearance_field
+
+        if self.centre_clearance_m <= 0.0:
+            return polyline
+        if self._clearance is None:
+            self._clearance = clearance_field(self.grid.free & ~self.grid.unknown, self.grid.resolution)
+        return centred_path(polyline, self._clearance, self.grid.resolution, self.grid.origin,
+                            self.centre_clearance_m)
 
     def paths(self, start_xy: Sequence[float], goals_xy: Sequence[Sequence[float]], what: str = 'start',
               goal_names: Sequence[str] | None = None) -> list[np.ndarray | None]:

@@ -32,7 +32,8 @@ class RoutePlanner:
         """The A* search of one floor plan."""
         if map_id not in self._searches:
             grid = self.site.local_maps[map_id].grid
-            self._searches[map_id] = FloorPlanSearch(grid, self.config.snap_distance_m)
+            self._searches[map_id] = FloorPlanSearch(grid, self.config.snap_distance_m,
+                                                     self.config.centre_clearance_m)
         return self._searches[map_id]
 
     def plan(self, start, goal) -> Route:

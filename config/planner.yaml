@@ -8,9 +8,9 @@
     robot_radius_m: 0.35            # inflation of the floor plans for planning
     intention_rate_hz: 10.0         # rate of intention/dlm and intention/lpe
     status_rate_hz: 1.0             # rate of ~/status
-    lpe_size_px: 112                # LPE image side in pixels
+    lpe_size_px: 64                 # LPE image side in pixels: as models/lpe_sim.pt learnt from (config/imitation.yaml)
     lpe_width_m: 20.0               # LPE image side in metres
-    past_path_length_m: 30.0        # how much of the walked path the LPE draws in red
+    past_path_length_m: 12.0        # how much of the walked path the LPE draws in red: about the 20 s (200 poses) of the training images
     learn_edge_weights: true        # fold the odometry length of each Exit-to-Exit walk into the site's edge weights
     replan_min_interval_s: 2.0      # at least this long between two replans caused by leaving the route
     rdp_tolerance_m: 0.75           # Ramer-Douglas-Peucker tolerance of every path before intentions are read off it

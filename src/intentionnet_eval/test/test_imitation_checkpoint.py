@@ -56,3 +56,12 @@ def test_the_evaluation_shapes_commands_as_the_controller_node_is_configured():
     episode = load_imitation_config(default_config_path())['episode']
     for key in ('tight_arc_radius_m', 'turn_round_radps'):
         assert episode[key] == node[key], key
+
+
+def test_the_planner_node_draws_the_lpe_images_the_lpe_checkpoint_learnt_from():
+    import yaml
+
+    node = yaml.safe_load((MODELS.parent / 'config' / 'planner.yaml').read_text())['/**']['ros__parameters']
+    episode = load_imitation_config(default_config_path())['episode']
+    for key in ('lpe_size_px', 'lpe_width_m'):
+        assert episode[key] == node[key], key

@@ -25,6 +25,7 @@ from intentionnet_planner.search.config import load_params_files
 ROOT = Path(__file__).resolve().parents[3]
 NODE = Path(__file__).resolve().parents[1] / 'intentionnet_planner' / 'planner_node.py'
 CONFIG = ROOT / 'config' / 'planner.yaml'
+PARAMETERS = yaml.safe_load(CONFIG.read_text())['/**']['ros__parameters']
 DEMO = ROOT / 'maps' / 'demo_campus'
 
 
@@ -123,11 +124,15 @@ def test_planner_answers_a_goal_with_intentions_and_announces_exit_crossings():
             wait_for(lambda: probe.words and probe.words[-1] == 'stop', 30.0, 'stop at the goal', poll=probe.spin)
             wait_for(lambda: probe.images and float(probe.status_values().get('distance_left_m') or 1e9) < 1.5, 30.0,
                      'an LPE image and a status at the goal', poll=probe.spin)
-            image = probe.images[-1]
-            assert (image.width, image.height, image.encoding, len(image.data)) == (112, 112, 'rgb8', 112 * 112 * 3)
-            pixels = np.frombuffer(bytes(image.data), np.uint8).reshape(112, 112, 3).astype(int)
-            red_rows = np.nonzero((pixels[..., 0] > 200) & (pixels[..., 1] < 80) & (pixels[..., 2] < 80))[0]
-            assert red_rows.size > 20 and red_rows.min() >= 50  # the walked path trails behind (below) the robot
+            image, size = probe.images[-1], PARAMETERS['lpe_size_px']
+            assert (image.width, image.height, image.encoding, len(image.data)) == (size, size, 'rgb8', size * size * 3)
+            pixels = np.frombuffer(bytes(image.data), np.uint8).reshape(size, size, 3).astype(int)
+            red_rows = np.nonzero((pixels[..., 0] > 150) & (pixels[..., 1] < 100) & (pixels[..., 2] < 100))[0]
+            blue_rows = np.nonzero((pixels[..., 2] > 150) & (pixels[..., 0] < 100) & (pixels[..., 1] < 100))[0]
+            # At the goal the leg's route lies behind (below) the robot, drawn as in the training images, and the
+            # walked path shows where the walk left it.
+            assert blue_rows.size > size // 4 and blue_rows.min() >= size // 2 - 2
+            assert red_rows.size > 0 and red_rows.min() >= size // 2 - 2
             wait_for(lambda: probe.status_values().get('intention') == 'stop', 30.0,  # the status comes at its own rate
                      'a status saying stop', poll=probe.spin)
             values = probe.status_values()
@@ -139,7 +144,7 @@ def test_planner_answers_a_goal_with_intentions_and_announces_exit_crossings():
             wait_for(lambda: len(probe.paths) > 1, 20.0, 'a new plan/path for the GPS goal', poll=probe.spin)
             frames = list(dict.fromkeys(pose.header.frame_id for pose in probe.paths[-1].poses))
             assert frames == ['lab_l1', 'utm']
-            off_route_updates = yaml.safe_load(CONFIG.read_text())['/**']['ros__parameters']['off_route_updates']
+            off_route_updates = PARAMETERS['off_route_updates']
             for _ in range(off_route_updates + 3):  # wandered into a room, far from the route: replan from there
                 probe.walk('lab_l1', (12.0, 10.0), (12.0, 10.0))
             wait_for(lambda: len(probe.paths) > 2, 20.0, 'a replanned plan/path', poll=probe.spin)

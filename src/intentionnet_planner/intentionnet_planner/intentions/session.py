@@ -11,7 +11,6 @@ import numpy as np
 from intentionnet_common.geometry import Pose2D, wrap_angle
 from intentionnet_planner.intentions.dlm import FORWARD, STOP
 from intentionnet_planner.intentions.lpe import GpsBackground, render_lpe
-from intentionnet_planner.intentions.polyline import arc_lengths, clip_by_arc_length, point_at, project
 from intentionnet_planner.intentions.tracker import IntentionTracker, TrackerState
 from intentionnet_planner.search.config import UTM, PlannerConfig
 from intentionnet_planner.search.route import Route
@@ -161,27 +160,14 @@ class PlannerSession:
         """Whether that word's left / right is a turn round towards a route behind the robot."""
         return bool(self.state and self.state.turning_round)
 
-    def planned_ahead(self, length_m: float) -> np.ndarray | None:
-        """The planned path on the current leg from the robot's progress on, at most length_m long."""
-        if self.tracker is None:
-            return None
-        leg = self.tracker.leg
-        path_s = arc_lengths(leg.path)
-        scale = path_s[-1] / max(leg.length_m, 1e-9)
-        here = point_at(leg.control, leg.control_s, self.tracker.s_leg)
-        guess = self.tracker.s_leg * scale
-        s, _ = project(leg.path, path_s, tuple(here), guess - 5.0, guess + 5.0)
-        if len(leg.path) < 2:
-            return None
-        return clip_by_arc_length(leg.path, path_s, s, min(s + length_m, float(path_s[-1])))
-
     def lpe(self, size_px: int, width_m: float) -> np.ndarray | None:
-        """The LPE image at the current pose (None before the first pose)."""
+        """The LPE image at the current pose (None before the first pose). The blue route is the current leg's
+        whole path, behind the robot as well as ahead, as in the images the LPE controller learnt from (the
+        evaluation draws the whole route); the red history shows where the robot has left it."""
         if self.pose is None:
             return None
         grid = self.site.local_maps[self.layer].grid if self.layer in self.site.local_maps else self._outdoors
-        planned = self.planned_ahead(width_m * 1.5) if self.state is not None and self.state.layer == self.layer \
-            else None
+        planned = self.tracker.leg.path if self.state is not None and self.state.layer == self.layer else None
         past = np.array(self.past) if len(self.past) > 1 else None
         return render_lpe(grid, self.pose, past, planned, size_px, width_m)
 

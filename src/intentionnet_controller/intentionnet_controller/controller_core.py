@@ -54,6 +54,12 @@ class ControllerCore:
     overrides: Counter = field(default_factory=Counter)   # commands the network did not give, by reason
     _memory_fresh: bool = True
 
+    def __post_init__(self) -> None:
+        """An LPE policy is steered by the image, not by the words: the DLM rule its recordings were made under
+        does not bear on it (beside an image a word only gives a turn round's side), so it is not checked."""
+        if getattr(self.policy, 'intention_kind', 'dlm') == 'lpe':
+            self.trained_rule = None
+
     def on_intention(self, value: Any, now: float) -> None:
         """A new intention (DLM word or LPE image)."""
         self.intention, self.intention_time = value, now

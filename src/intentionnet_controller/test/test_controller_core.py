@@ -132,6 +132,16 @@ def test_core_turns_round_on_the_spot_while_the_planner_says_so():
     assert left_to_the_net.on_frame((), 0.1).linear == 0.4
 
 
+def test_core_drives_an_lpe_policy_without_a_dlm_rule_even_when_its_data_recorded_one():
+    """The image steers an LPE policy; the node does not even listen to intention/rule for it."""
+    policy = FakePolicy([(0.4, 0.2)])
+    policy.intention_kind = 'lpe'
+    core = ControllerCore(policy, camera_timeout_s=1.0, intention_timeout_s=0.0,
+                          trained_rule={'turn_threshold_deg': 30.0}, rule_required=True)
+    core.on_intention(object(), 0.0)   # an LPE image
+    assert core.on_frame((), 0.1).linear == 0.4
+
+
 def test_core_turns_an_lpe_policy_round_to_the_side_of_the_planners_word():
     """An LPE image has no side: the planner's word beside it says which way the turn round goes."""
     policy = FakePolicy([(0.4, 0.2)] * 2)

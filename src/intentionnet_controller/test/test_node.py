@@ -133,8 +133,10 @@ def test_node_refuses_to_drive_under_another_intention_rule_than_its_checkpoints
 
 
 def test_an_lpe_node_drives_the_image_and_turns_round_to_the_side_of_the_planners_word(ros, tmp_path):
-    """An LPE image has no side: the node reads it from intention/dlm while intention/turn_round holds."""
-    checkpoint = save_tiny_checkpoint(tmp_path / 'lpe.pt', 'intentionnet_lpe')
+    """An LPE image has no side: the node reads it from intention/dlm while intention/turn_round holds. The image
+    steers it, so it drives with no intention/rule even though its data recorded one (as every LPE recording does)."""
+    checkpoint = save_tiny_checkpoint(tmp_path / 'lpe.pt', 'intentionnet_lpe',
+                                      intention_rule={'turn_threshold_deg': 30.0})
     probe = ControllerProbe(ros)
     lpe = ros.create_publisher(Image, 'intention/lpe', qos_profile_sensor_data)   # as the planner publishes it
 
@@ -147,7 +149,7 @@ def test_an_lpe_node_drives_the_image_and_turns_round_to_the_side_of_the_planner
         return poll
 
     command = [str(NODE), '--ros-args', '-p', f'checkpoint:={checkpoint}', '-p', 'intention_timeout_s:=0.0',
-               '-p', 'status_rate_hz:=5.0', '-p', 'turn_round_radps:=0.6']
+               '-p', 'status_rate_hz:=5.0', '-p', 'turn_round_radps:=0.6', '-p', 'require_intention_rule:=true']
     with node_processes(command):
         wait_for(lambda: lpe.get_subscription_count() > 0 and probe.turn_round.get_subscription_count() > 0, 60.0,
                  'controller_node to start', probe.spin)

@@ -21,6 +21,7 @@ def test_demo_short_route_succeeds_with_the_shipped_checkpoint(tmp_path):
     run_dir = Path(metrics['run_dir'])
     assert run_dir.parent == tmp_path / 'runs'
     assert metrics['success'] and metrics['clean_shutdown'] and metrics['controller'] == 'decision'
+    assert metrics['checkpoint'] == 'decision_sim.pt'
     assert json.loads((run_dir / 'metrics.json').read_text()) == metrics
     assert (run_dir / 'report.png').stat().st_size > 10_000
     with AnyReader([run_dir / 'bag']) as reader:

@@ -100,8 +100,9 @@ def run_stack(root: Path, profile_path: Path, site_path: Path, start_text: str |
         start = parse_place(site, start_text) if start_text else None
         route = plan_route(site, start, goal) if start else None
         profile = load_profile(profile_path, root)
-        _select_controller(profile, config['controllers'][controller], root)
-        described = _describe_controller(controller, config['controllers'][controller])
+        choice = config['controllers'][controller]
+        _select_controller(profile, choice, root)
+        described = _describe_controller(controller, choice)
     except (SiteError, ConfigError, PlanningError, ValueError, KeyError) as exc:
         print(f'intentionnet: {exc}', file=sys.stderr)
         return 1
@@ -125,7 +126,8 @@ def run_stack(root: Path, profile_path: Path, site_path: Path, start_text: str |
         return 1
     print(file=sys.stderr)
     metrics = write_results(run_dir, site, monitor, outcome,
-                            {'controller': described, 'route_length_m': route.length_m if route else None,
+                            {'controller': controller, 'checkpoint': _checkpoint_name(choice),
+                             'route_length_m': route.length_m if route else None,
                              'clean_shutdown': session.clean, 'run_dir': str(run_dir)},
                             title=f'{label}: {outcome.reason}')
     print(json.dumps(metrics, indent=2) if as_json else _summary(metrics, run_dir))
@@ -147,10 +149,16 @@ def _select_controller(profile, choice: dict[str, Any], root: Path) -> None:
         _check_trained_rule(path, profile)
 
 
+def _checkpoint_name(choice: dict[str, Any]) -> str | None:
+    """The file name of the checkpoint a learned controller drives (None for a baseline)."""
+    checkpoint = choice.get('parameters', {}).get('checkpoint')
+    return Path(checkpoint).name if checkpoint else None
+
+
 def _describe_controller(name: str, choice: dict[str, Any]) -> str:
     """The controller node and, for a learned one, which checkpoint drives it (an LPE file runs in the same node)."""
-    checkpoint = choice.get('parameters', {}).get('checkpoint')
-    return f'{name} ({Path(checkpoint).name})' if checkpoint else name
+    checkpoint = _checkpoint_name(choice)
+    return f'{name} ({checkpoint})' if checkpoint else name
 
 
 def _check_trained_rule(checkpoint: Path, profile) -> None:

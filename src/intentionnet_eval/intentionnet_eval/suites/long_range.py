@@ -53,6 +53,8 @@ def run(ctx: SuiteContext) -> dict[str, Any]:
 
         def trial(driver, index, reference=reference, planner=planner, first=first, sim=sim, exits=exits):
             start = start_pose(first.polyline, np.random.default_rng([ctx.seed, index]), jitter=False)
+            # A start place snapped beside a wall, facing a path that bends off it, is set down clear of the wall.
+            start = sim.free_pose_near(first.layer, start.x, start.y, start.yaw)
             localisation = OdometryLocalisation(first.layer, start, exits, same_frames=True)
             return run_trial(sim, planner, reference, start, driver, localisation, settings)
 

@@ -4,7 +4,7 @@ import numpy as np
 from corridor_maps import corridor_map
 
 from intentionnet_planner.search import centring
-from intentionnet_planner.search.centring import centred_path, clearance_at, clearance_field
+from intentionnet_planner.search.centring import centred_path, clearance_at
 from intentionnet_planner.search.floor_plan import FloorPlanSearch
 
 # A 5 m wide L: A* cuts the inner corner along the inflation's edge.
@@ -14,8 +14,7 @@ START, GOAL = (1.0, 2.5), (17.5, 19.0)
 
 def clearances(grid, polyline: np.ndarray) -> np.ndarray:
     """Clearance along a path on the grid."""
-    field = clearance_field(grid.free & ~grid.unknown, grid.resolution)
-    return clearance_at(np.asarray(polyline, float), field, grid.resolution, grid.origin)
+    return clearance_at(np.asarray(polyline, float), grid.clearance(), grid.resolution, grid.origin)
 
 
 def test_a_centred_path_keeps_its_ends_and_stays_off_the_walls():
@@ -40,6 +39,5 @@ def test_a_band_that_would_come_nearer_a_wall_is_not_used(monkeypatch):
     (hugging,) = FloorPlanSearch(grid, 1.0).paths(START, [GOAL])
     through_the_wall = np.array([START, (19.9, 0.1), GOAL])
     monkeypatch.setattr(centring, 'relax', lambda *args, **kwargs: through_the_wall)
-    field = clearance_field(grid.free & ~grid.unknown, grid.resolution)
-    kept = centred_path(hugging, field, grid.resolution, grid.origin, 1.1)
+    kept = centred_path(hugging, grid.clearance(), grid.resolution, grid.origin, 1.1)
     np.testing.assert_array_equal(kept, hugging)

@@ -133,15 +133,14 @@ def test_outdoor_ends_a_few_metres_apart_are_joined_straight(site, planner):
 
 
 def test_the_library_leg_runs_down_the_middle_of_the_shelf_gap_not_along_a_shelf(site):
-    from intentionnet_planner.search.centring import clearance_at, clearance_field
+    from intentionnet_planner.search.centring import clearance_at
 
     def library_clearance(config: PlannerConfig) -> np.ndarray:
         route = RoutePlanner(site, config).plan(parse_place(site, 'lib_l1:12.0,19.0'),
                                                 parse_place(site, 'lib_l1:34.0,1.5'))
         grid = site.local_maps['lib_l1'].grid
-        field = clearance_field(grid.free & ~grid.unknown, grid.resolution)
         points = np.vstack([segment.polyline for segment in route.segments])
-        return clearance_at(points, field, grid.resolution, grid.origin)
+        return clearance_at(points, grid.clearance(), grid.resolution, grid.origin)
 
     assert np.percentile(library_clearance(PlannerConfig(centre_clearance_m=0.0)), 10) < 0.6
     assert np.percentile(library_clearance(PlannerConfig()), 10) > 1.0

@@ -12,10 +12,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from intentionnet_planner.search.centring import clearance_at, clearance_field, relax
+from intentionnet_planner.search.centring import clearance_at, relax
 from intentionnet_planner.search.config import PlannerConfig
 
-CENTRE_CLEARANCE_M = PlannerConfig().centre_clearance_m   # as the planner node centres the routes it gives
+CENTRE_CLEARANCE_M = PlannerConfig.centre_clearance_m   # as the planner node centres the routes it gives
 TURN_MIN_DEG = 40.0
 
 
@@ -36,11 +36,6 @@ class RoutePlan:
         """JSON-ready form for reports and episode metadata."""
         return {'world': self.world, 'length_m': round(self.length_m, 2), 'turns': self.turns,
                 'polyline': np.round(self.polyline[::4], 2).tolist()}
-
-
-def clearance_m(grid) -> np.ndarray:
-    """Distance from each cell centre to the nearest blocked or unknown cell, in metres."""
-    return clearance_field(grid.free & ~grid.unknown, grid.resolution)
 
 
 def polyline_length(polyline: np.ndarray) -> float:
@@ -69,7 +64,7 @@ class RouteSampler:
         from intentionnet_planner.search.grid_astar import GridPlanner
 
         self.grid = grid
-        self.clearance = clearance_m(grid)
+        self.clearance = grid.clearance()
         comfortable = self.clearance >= min_clearance_m
         labels, count = label(comfortable, structure=np.ones((3, 3)))
         if count == 0:

@@ -37,6 +37,10 @@ class OccupancyMap:
     def __post_init__(self) -> None:
         self.planning_free = inflate_free_space(self.free & ~self.unknown, self.resolution, self.robot_radius)
 
+    def clearance(self) -> np.ndarray:
+        """Metres from each cell centre to the nearest blocked or unknown cell (or the grid's border)."""
+        return clearance_field(self.free & ~self.unknown, self.resolution)
+
     @property
     def shape(self) -> tuple[int, int]:
         """(rows, cols) of the grid."""
@@ -104,15 +108,19 @@ def nearest_cell(mask: np.ndarray, cell: tuple[int, int], reach: float) -> tuple
     return int(rows[best] + r0), int(cols[best] + c0)
 
 
-def inflate_free_space(free: np.ndarray, resolution: float, robot_radius: float) -> np.ndarray:
-    """Free cells whose centre is farther than the robot radius from the edge of any blocked cell."""
+def clearance_field(free: np.ndarray, resolution: float) -> np.ndarray:
+    """Metres from each cell centre to the edge of the nearest blocked cell; the grid's border counts as a wall."""
     from scipy.ndimage import distance_transform_edt
 
+    padded = np.pad(free, 1, constant_values=False)
+    return (distance_transform_edt(padded)[1:-1, 1:-1] - 0.5) * resolution
+
+
+def inflate_free_space(free: np.ndarray, resolution: float, robot_radius: float) -> np.ndarray:
+    """Free cells whose centre is farther than the robot radius from the edge of any blocked cell."""
     if robot_radius <= 0.0:
         return free.copy()
-    padded = np.pad(free, 1, constant_values=False)  # the grid's border counts as a wall
-    clearance = (distance_transform_edt(padded)[1:-1, 1:-1] - 0.5) * resolution
-    return free & (clearance > robot_radius + 1e-9)
+    return free & (clearance_field(free, resolution) > robot_radius + 1e-9)
 
 
 def read_map_yaml(path: str | Path) -> dict[str, Any]:

@@ -1,4 +1,4 @@
-"""Floor-plan paths pulled towards corridor centres: an elastic band on the clearance field.
+"""Floor-plan paths pulled towards corridor centres: an elastic band on the clearance field (OccupancyMap.clearance).
 
 A* on the inflated grid runs along the inflation's edge, a hand's width from shelves and door frames. The routes the
 controllers are trained and evaluated on are relaxed this way, so the planner relaxes the routes it gives them too:
@@ -11,14 +11,6 @@ import numpy as np
 
 SAMPLE_SPACING_M = 0.25
 RELAX_ITERATIONS = 60
-
-
-def clearance_field(free: np.ndarray, resolution: float) -> np.ndarray:
-    """Distance from each cell centre to the nearest blocked cell (or the grid's border), in metres."""
-    from scipy.ndimage import distance_transform_edt
-
-    passable = np.pad(free, 1, constant_values=False)
-    return (distance_transform_edt(passable)[1:-1, 1:-1] - 0.5) * resolution
 
 
 def resample(polyline: np.ndarray, spacing: float = SAMPLE_SPACING_M) -> np.ndarray:

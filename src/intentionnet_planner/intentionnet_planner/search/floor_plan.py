@@ -44,12 +44,12 @@ class FloorPlanSearch:
 
     def centred(self, polyline: np.ndarray) -> np.ndarray:
         """The path pulled towards corridor centres up to centre_clearance_m (unchanged at 0)."""
-        from intentionnet_planner.search.centring import centred_path, clearance_field
+        from intentionnet_planner.search.centring import centred_path
 
         if self.centre_clearance_m <= 0.0:
             return polyline
         if self._clearance is None:
-            self._clearance = clearance_field(self.grid.free & ~self.grid.unknown, self.grid.resolution)
+            self._clearance = self.grid.clearance()
         return centred_path(polyline, self._clearance, self.grid.resolution, self.grid.origin,
                             self.centre_clearance_m)
 

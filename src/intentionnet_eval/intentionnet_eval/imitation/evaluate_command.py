@@ -275,7 +275,8 @@ def plot_report(report: dict[str, Any], path: Path) -> None:
         ax.bar(np.arange(len(worlds)) + i * width, values, width, label=f'{name} (success {success:.0%})')
     ax.set_xticks(np.arange(len(worlds)) + 0.4 - width / 2, worlds, rotation=40, ha='right', fontsize=8)
     ax.set_ylabel('interventions per 100 m')
-    ax.set_title(f'held-out closed loop, intentions from {report["localisation"]}')
+    ax.set_title(f'closed loop, {report["episodes_per_world"]} route(s) per world, seed {report["seed"]}, '
+                 f'intentions from {report["localisation"]}')
     ax.legend(fontsize=8)
     fig.tight_layout()
     tmp = path.with_name(f'.{path.stem}.tmp.png')

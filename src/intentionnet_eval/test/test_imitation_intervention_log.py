@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import math
 
 import pytest
 
@@ -88,6 +89,33 @@ def test_each_intervention_has_an_entry_saying_why(result):
     assert all(e['linear_mps'] == 0.8 and e['angular_radps'] == 0.0 for e in events)
     progress = [e['route_s_m'] for e in events]
     assert progress == sorted(progress) and all(e['route_clearance_m'] > 0.0 for e in events)
+
+
+def test_each_intervention_keeps_its_approach_for_a_close_up(result):
+    from intentionnet_eval.imitation.episode import APPROACH_S, APPROACH_STEP
+
+    for event in result['interventions_log']:
+        approach = event['approach']
+        assert 1 <= len(approach) <= APPROACH_S / 0.1 / APPROACH_STEP + 1
+        last_x, last_y, last_yaw = approach[-1]   # the last kept pose is where it was stopped
+        assert (last_x, last_y, last_yaw) == pytest.approx((event['x'], event['y'], event['yaw']), abs=0.01)
+        steps = [math.dist(a[:2], b[:2]) for a, b in itertools.pairwise(approach)]
+        assert all(step < APPROACH_STEP * 0.1 * 0.9 for step in steps)   # walked, never across a teleport
+        assert len(event['route_near']) >= 2
+
+
+def test_the_close_ups_draw_every_intervention_and_nothing_without_one(result, tmp_path):
+    from intentionnet_eval.imitation.intervention_plot import plot_interventions
+    from intentionnet_eval.imitation.worlds import load_world
+
+    world = load_world(parse_world_spec('corridors:1@3')[0])
+    report = {'episodes': {'straight': [result]}}
+    picture = tmp_path / 'close_ups.png'
+    drawn = plot_interventions(report, lambda name: (world.grid, world.planning_grid), picture, (1.1, 0.5))
+    assert drawn == result['interventions'] > 0 and picture.stat().st_size > 10_000
+    quiet = {'episodes': {'straight': [{**result, 'interventions_log': []}]}}
+    assert plot_interventions(quiet, None, tmp_path / 'none.png', (1.1, 0.5)) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ['close_ups.png']
 
 
 def test_the_evaluation_row_counts_interventions_by_cause_and_word(result):

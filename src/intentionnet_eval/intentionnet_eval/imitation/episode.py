@@ -32,6 +32,9 @@ if TYPE_CHECKING:
 DRIVERS = ('expert', 'policy', 'mixture', 'baseline')
 TELEPORT_GAP_S = 1.0       # recorded time skips this much at an intervention, so datasets split there
 FINISH_WINDOW_M = 3.0      # the goal counts only once the route is driven to within this of its end
+APPROACH_S = 8.0           # an intervention's entry keeps the true poses of this much drive before it (close-ups)
+APPROACH_STEP = 5          # ... every this many steps
+ROUTE_BEHIND_M, ROUTE_AHEAD_M = 8.0, 4.0   # ... and the route this far either side of the progress, every 0.5 m
 _INTERVENTION_KEYS = {f.name for f in fields(InterventionPolicy)}
 
 
@@ -261,7 +264,8 @@ class Episode:
                                                                     lost)
             if reset_pose is not None:
                 watch.restart()
-                log.events.append(self._event(info, state, executed, expert, strayed, lost))
+                log.events.append(self._event(info, state, executed, expert, strayed, lost) | log.approach(
+                    info.pose, _route_near(expert), dt))
                 # Back onto the route just ahead of the progress made (the monitor's global nearest point
                 # could jump to a later stretch that passes close by, skipping part of the route).
                 resume_s = expert.progress_m + monitor.last_resume_ahead_m
@@ -273,6 +277,7 @@ class Episode:
                 if policy is not None:
                     policy.reset()
                 clock_offset += TELEPORT_GAP_S
+                log.teleported()
         return log.result(self.world.name, route, monitor.count, self.sim.time, time.monotonic() - wall_start,
                           reached=finish.reached)
 
@@ -355,6 +360,13 @@ def _turn_side(state: TrackerState) -> float:
     return TURN_SIDES.get(state.word, 0.0) if state.turning_round else 0.0
 
 
+def _route_near(expert: ExpertDriver) -> list[list[float]]:
+    """The route round the expert's progress (ROUTE_BEHIND_M behind to ROUTE_AHEAD_M ahead), every 0.5 m."""
+    s = np.arange(max(expert.progress_m - ROUTE_BEHIND_M, 0.0), min(expert.progress_m + ROUTE_AHEAD_M,
+                                                                    expert.length_m), 0.5)
+    return [[round(p.x, 2), round(p.y, 2)] for p in map(expert.route_pose, s)]
+
+
 def _off_route_m(pose: Pose2D, expert: ExpertDriver) -> float:
     """How far the robot is from the route where its progress along it has got to."""
     on_route = expert.route_pose(expert.progress_m)
@@ -385,6 +397,8 @@ class _Log:
     def __init__(self) -> None:
         self.times: list[float] = []
         self.true_xy: list[tuple[float, float]] = []
+        self.true_yaw: list[float] = []
+        self.since_teleport = 0          # first step after the last intervention's teleport
         self.estimated_xy: list[tuple[float, float]] = []
         self.commands: list[tuple[float, float]] = []
         self.words: dict[str, int] = {}
@@ -396,9 +410,23 @@ class _Log:
         """One step."""
         self.times.append(t)
         self.true_xy.append((pose.x, pose.y))
+        self.true_yaw.append(pose.yaw)
         self.estimated_xy.append((estimate.x, estimate.y))
         self.commands.append((float(command[0]), float(command[1])))
         self.words[word] = self.words.get(word, 0) + 1
+
+    def teleported(self) -> None:
+        """An intervention moved the robot: the next approach starts here."""
+        self.since_teleport = len(self.times)
+
+    def approach(self, contact: Pose2D, route_near: list[list[float]], dt: float) -> dict[str, Any]:
+        """What a close-up of an intervention draws: the pose there (x, y, yaw), the true poses of the last
+        APPROACH_S since the last teleport (every APPROACH_STEP steps, oldest first) and the route round it."""
+        first = max(len(self.times) - round(APPROACH_S / dt), self.since_teleport)
+        kept = range(len(self.times) - 1, first - 1, -APPROACH_STEP)[::-1]
+        return {'yaw': round(contact.yaw, 3), 'route_near': route_near,
+                'approach': [[round(self.true_xy[i][0], 2), round(self.true_xy[i][1], 2),
+                              round(self.true_yaw[i], 3)] for i in kept]}
 
     def result(self, world: str, route: RoutePlan, interventions: int, sim_time: float, wall_time: float,
                reached: bool) -> EpisodeResult:

@@ -43,7 +43,9 @@ def register(subparsers) -> None:
     parser.add_argument('--episodes-per-world', type=int, default=None, help='routes per world (default: config)')
     parser.add_argument('--localisation', choices=('truth', 'odometry'), default=None,
                         help='what the intention tracker is fed (default from the config: odometry)')
-    parser.add_argument('--out', type=Path, default=None, help='write the report as JSON here (and a PNG beside it)')
+    parser.add_argument('--out', type=Path, default=None,
+                        help='write the report as JSON here, a PNG beside it and, if there were any, '
+                             'REPORT_interventions.png: close-ups of the interventions (map, approach, route)')
     parser.add_argument('--against', metavar='REPORT.json[:NAME]', default=None,
                         help='compare every checkpoint with controller NAME (default: its first checkpoint) of an '
                              'earlier --out report of the same worlds, routes and settings, instead of driving it '
@@ -110,6 +112,7 @@ def run(args) -> int:
     if args.out:
         write_json(args.out, report)
         plot_report(report, args.out.with_suffix('.png'))
+        plot_close_ups(report, sources, args.out.with_name(f'{args.out.stem}_interventions.png'))
         partial.unlink(missing_ok=True)
     print(json.dumps(report['controllers'], indent=2) if args.json else table(report))
     return 0
@@ -252,6 +255,25 @@ def with_intervals(row: dict[str, Any]) -> tuple[str, str]:
         (low, high), (rate_low, rate_high) = row['success_rate_ci95'], row['interventions_per_100m_ci95']
         success, rate = f'{success} [{low:.0%}-{high:.0%}]', f'{rate} [{rate_low:.2f}-{rate_high:.2f}]'
     return success, rate
+
+
+def plot_close_ups(report: dict[str, Any], sources, path: Path) -> None:
+    """The interventions' close-ups (intervention_plot), each world loaded once; no file when there were none."""
+    from functools import cache
+
+    from intentionnet_bridge.sim.world import WORLD_DEFAULTS
+    from intentionnet_eval.imitation.intervention_plot import plot_interventions
+    from intentionnet_eval.imitation.worlds import load_world
+
+    by_name = {source.name: source for source in sources}
+
+    @cache
+    def maps_of(name: str):
+        world = load_world(by_name[name])
+        return world.grid, world.planning_grid
+
+    robot = WORLD_DEFAULTS['robot']
+    plot_interventions(report, maps_of, path, (robot['length_m'], robot['width_m']))
 
 
 def plot_report(report: dict[str, Any], path: Path) -> None:

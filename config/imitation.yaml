@@ -33,6 +33,8 @@ dagger:
   expert_share: [0.5, 0.3, 0.2, 0.1]   # beta of rounds 1, 2, ...: the expert's command executed this share of the time
   eval_worlds: validation   # rounds are compared (and best_closed_loop.pt chosen) here; report on heldout
   eval_episodes_per_world: 3     # 36 validation routes: fewer rarely tell two rounds apart (models/decision_sim.md)
+  localisation: truth        # collecting episodes' tracker and LPE from the true pose; odometry: from the drifting
+                             # estimate, as the evaluation and the robot draw the LPE (the expert drives on the truth)
 controller:                  # the controller training config (see config/models/decision_small.yaml)
   model:
     architecture: decision

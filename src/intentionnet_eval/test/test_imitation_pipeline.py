@@ -123,8 +123,26 @@ def tiny_plan(**changes) -> dict:
     return {'rounds': 1, 'episodes': 1, 'worlds': parse_world_spec('corridors:1@7'),
             'eval_worlds': parse_world_spec('heldout:1'), 'eval_episodes': 1, 'epochs': 1,
             'epochs_per_round': 1, 'max_minutes': None, 'learning_rate': None, 'ema_decay': None, 'seed': 0,
-            'workers': 1,
+            'workers': 1, 'localisation': 'truth',
             'fresh_worlds': True, **changes}
+
+
+def test_dagger_collects_with_the_localisation_asked_for_and_checks_its_name(config, tmp_path, monkeypatch):
+    """An LPE policy is evaluated on an LPE drawn from drifting odometry; DAgger can collect on one too."""
+    from intentionnet_common.config import ConfigError
+    from intentionnet_eval.imitation import runner
+    from intentionnet_eval.imitation.dagger_command import DaggerError, collect
+
+    jobs = []
+    monkeypatch.setattr(runner, 'run_jobs', lambda batch, *args, **kwargs: jobs.extend(batch) or [])
+    with pytest.raises(DaggerError, match='every episode failed'):
+        collect(config[1], tiny_plan(episodes=3, localisation='odometry'), MODELS / 'lpe_sim.pt',
+                tmp_path / 'bags', 0.1, 1, progress=False)
+    assert [job.localisation for job in jobs] == ['odometry'] * 3 and {job.driver for job in jobs} == {'mixture'}
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('dagger: {localisation: gps}\n')
+    with pytest.raises(ConfigError, match=r'"dagger\.localisation" must be truth or odometry'):
+        load_imitation_config(bad)
 
 
 def test_a_dagger_round_runs_end_to_end(demonstrations, config, tmp_path):

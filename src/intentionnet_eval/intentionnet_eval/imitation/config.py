@@ -60,11 +60,13 @@ DEFAULTS: dict[str, Any] = {
         'expert_share': [0.5, 0.2],                 # per round: share of time the expert drives (beta)
         'eval_worlds': 'validation',
         'eval_episodes_per_world': 1,
+        'localisation': 'truth',                    # what the collecting episodes' tracker and LPE are fed
     },
     'controller': {},                               # the controller's training config (model/training/dataset)
 }
 
 
+LOCALISATIONS = ('truth', 'odometry')
 FREE_FORM = {'planner': 'PlannerConfig overrides, checked by the planner',
              'controller': 'the controller training config, checked by intentionnet train'}
 
@@ -80,9 +82,10 @@ def load_imitation_config(path: str | Path | None) -> dict[str, Any]:
         if not isinstance(value, dict):
             raise ConfigError(f'{path}: "{key}" must be a mapping ({FREE_FORM[key]})')
         merged[key] = value
-    localisation = merged['evaluate']['localisation']
-    if localisation not in ('truth', 'odometry'):
-        raise ConfigError(f'{path}: "evaluate.localisation" must be truth or odometry, got {localisation!r}')
+    for section in ('evaluate', 'dagger'):
+        localisation = merged[section]['localisation']
+        if localisation not in LOCALISATIONS:
+            raise ConfigError(f'{path}: "{section}.localisation" must be truth or odometry, got {localisation!r}')
     shares = merged['dagger']['expert_share']
     if not (isinstance(shares, list) and all(0.0 <= float(b) <= 1.0 for b in shares)):
         raise ConfigError(f'{path}: "dagger.expert_share" must be a list of numbers in [0, 1]')

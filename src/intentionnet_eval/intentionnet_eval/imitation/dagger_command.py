@@ -54,6 +54,10 @@ def register(subparsers) -> None:
                         help='worlds for closed-loop success, on which rounds are compared (default: config, '
                              'validation; the held-out set is for reporting with evaluate-policy)')
     parser.add_argument('--eval-episodes-per-world', type=int, default=None, help='default from the config')
+    parser.add_argument('--localisation', choices=('truth', 'odometry'), default=None,
+                        help='what the collecting episodes\' intention tracker (and LPE image) is fed: the true pose, '
+                             'as an operator pressing buttons, or drifting odometry, as the robot on its own sees its '
+                             'LPE (default: the config\'s dagger.localisation, truth); the expert drives on the truth')
     parser.add_argument('--epochs', type=int, default=None,
                         help='training epochs of round 0 (default: the controller config)')
     parser.add_argument('--epochs-per-round', type=int, default=None,
@@ -87,6 +91,7 @@ def run(args) -> int:
             'fresh_worlds': dagger['fresh_worlds'],
             'eval_worlds': parse_world_spec(args.eval_worlds or dagger['eval_worlds']),
             'eval_episodes': args.eval_episodes_per_world or dagger['eval_episodes_per_world'],
+            'localisation': args.localisation or dagger['localisation'],
             'epochs': args.epochs, 'epochs_per_round': args.epochs_per_round, 'max_minutes': args.max_minutes,
             'learning_rate': args.learning_rate, 'ema_decay': args.ema_decay,
             'seed': config['generate']['seed'] if args.seed is None else args.seed,
@@ -150,7 +155,7 @@ def run_dagger(config: dict[str, Any], plan: dict[str, Any], bags: list[Path], o
             beta = float(shares[min(round_index - 1, len(shares) - 1)]) if shares else 0.0
             collected = collect(config, plan, previous, folder / 'bags', beta, round_index, progress)
             all_bags.extend(sorted(p for p in (folder / 'bags').iterdir() if (p / 'metadata.yaml').is_file()))
-            entry.update(expert_share=beta, collected=collected)
+            entry.update(expert_share=beta, localisation=plan['localisation'], collected=collected)
         if round_index > first or checkpoint is None:
             previous, training = retrain(config, plan, all_bags, folder, previous, progress)
             entry['training'] = training
@@ -215,7 +220,8 @@ def collect(config: dict[str, Any], plan: dict[str, Any], checkpoint: Path, out_
     sources = round_worlds(plan['worlds'], round_index) if plan['fresh_worlds'] else plan['worlds']
     jobs = [Job(index=i, source=sources[(round_index * plan['episodes'] + i) % len(sources)], route_kind='train',
                 seed=plan['seed'] + 1000 * round_index, config=config, driver='mixture', dart_scale=0.0,
-                expert_share=beta, out_dir=str(out_dir), policy_path=str(checkpoint))
+                expert_share=beta, localisation=plan['localisation'], out_dir=str(out_dir),
+                policy_path=str(checkpoint))
             for i in range(plan['episodes'])]
     results = list(run_jobs(jobs, plan['workers'], f'dagger round {round_index}', progress, keep_going=True))
     summary, manifest = summarise_run(results)

@@ -20,6 +20,8 @@ routes:
 generate:
   workers: 2
   seed: 0
+  localisation: truth        # tracker and LPE of the recorded episodes from the true pose (odometry: the drifting
+                             # estimate; the expert drives on the truth either way)
 evaluate:
   worlds: heldout
   episodes_per_world: 1

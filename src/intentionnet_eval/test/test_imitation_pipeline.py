@@ -127,8 +127,8 @@ def tiny_plan(**changes) -> dict:
             'fresh_worlds': True, **changes}
 
 
-def test_dagger_collects_with_the_localisation_asked_for_and_checks_its_name(config, tmp_path, monkeypatch):
-    """An LPE policy is evaluated on an LPE drawn from drifting odometry; DAgger can collect on one too."""
+def test_generate_and_dagger_record_with_the_localisation_asked_for_and_check_its_name(config, tmp_path, monkeypatch):
+    """An LPE policy is evaluated on an LPE drawn from drifting odometry; its data can be recorded on one too."""
     from intentionnet_common.config import ConfigError
     from intentionnet_eval.imitation import runner
     from intentionnet_eval.imitation.dagger_command import DaggerError, collect
@@ -139,6 +139,11 @@ def test_dagger_collects_with_the_localisation_asked_for_and_checks_its_name(con
         collect(config[1], tiny_plan(episodes=3, localisation='odometry'), MODELS / 'lpe_sim.pt',
                 tmp_path / 'bags', 0.1, 1, progress=False)
     assert [job.localisation for job in jobs] == ['odometry'] * 3 and {job.driver for job in jobs} == {'mixture'}
+    jobs.clear()
+    monkeypatch.setattr(runner, 'run_jobs', lambda batch, *args, **kwargs: jobs.extend(batch) or [])
+    summary = generate(parse_world_spec('corridors:1'), 2, tmp_path / 'demos', config[1], seed=0, workers=1,
+                       dart_scale=0.0, progress=False, localisation='odometry')
+    assert [job.localisation for job in jobs] == ['odometry'] * 2 and summary['localisation'] == 'odometry'
     bad = tmp_path / 'bad.yaml'
     bad.write_text('dagger: {localisation: gps}\n')
     with pytest.raises(ConfigError, match=r'"dagger\.localisation" must be truth or odometry'):

@@ -50,7 +50,7 @@ DEFAULTS: dict[str, Any] = {
         'eval': {'min_length_m': 100.0, 'max_length_m': 300.0, 'min_turns': 3},
         'eval_floorplan': {'min_length_m': 30.0, 'max_length_m': 150.0, 'min_turns': 2},
     },
-    'generate': {'workers': 2, 'seed': 0},
+    'generate': {'workers': 2, 'seed': 0, 'localisation': 'truth'},
     'evaluate': {'worlds': 'heldout', 'episodes_per_world': 1, 'localisation': 'odometry', 'seed': 7},
     'dagger': {
         'worlds': 'train:40@5000',
@@ -82,7 +82,7 @@ def load_imitation_config(path: str | Path | None) -> dict[str, Any]:
         if not isinstance(value, dict):
             raise ConfigError(f'{path}: "{key}" must be a mapping ({FREE_FORM[key]})')
         merged[key] = value
-    for section in ('evaluate', 'dagger'):
+    for section in ('generate', 'evaluate', 'dagger'):
         localisation = merged[section]['localisation']
         if localisation not in LOCALISATIONS:
             raise ConfigError(f'{path}: "{section}.localisation" must be truth or odometry, got {localisation!r}')

@@ -29,6 +29,10 @@ def register(subparsers) -> None:
                         help='scale of the DART noise on executed commands (0: none; default from the config)')
     parser.add_argument('--routes', choices=('train', 'eval'), default='train',
                         help='route lengths from the config section routes.train (default) or routes.eval')
+    parser.add_argument('--localisation', choices=('truth', 'odometry'), default=None,
+                        help='what the recorded intention tracker and LPE image are fed: the true pose (an '
+                             'operator pressing buttons) or drifting odometry (the robot on its own); the expert '
+                             'drives on the truth either way (default: the config\'s generate.localisation, truth)')
     parser.set_defaults(func=run)
 
 
@@ -65,8 +69,9 @@ def run(args) -> int:
     seed = config['generate']['seed'] if args.seed is None else args.seed
     workers = args.workers or config['generate']['workers']
     dart = config['episode']['dart_scale'] if args.dart_scale is None else args.dart_scale
+    localisation = args.localisation or config['generate']['localisation']
     summary = generate(sources, args.episodes, args.out, config, seed, workers, dart, args.routes,
-                       progress=not args.no_progress)
+                       progress=not args.no_progress, localisation=localisation)
     print(json.dumps(summary, indent=2) if args.json else describe(summary))
     return report_failures('generate', summary, args.out / 'generate.json')
 
@@ -82,17 +87,20 @@ def report_failures(command: str, summary: dict[str, Any], manifest: Path) -> in
 
 
 def generate(sources, episodes: int, out_dir: Path, config: dict[str, Any], seed: int, workers: int,
-             dart_scale: float, route_kind: str = 'train', progress: bool = True) -> dict[str, Any]:
+             dart_scale: float, route_kind: str = 'train', progress: bool = True,
+             localisation: str = 'truth') -> dict[str, Any]:
     """Run `episodes` expert episodes over the worlds, record them under out_dir; returns the summary."""
     from intentionnet_eval.imitation.runner import Job, run_jobs
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     jobs = [Job(index=i, source=sources[i % len(sources)], route_kind=route_kind, seed=seed, config=config,
-                driver='expert', dart_scale=dart_scale, out_dir=str(out_dir)) for i in range(episodes)]
+                driver='expert', dart_scale=dart_scale, localisation=localisation, out_dir=str(out_dir))
+            for i in range(episodes)]
     results = sorted(run_jobs(jobs, workers, 'generate', progress, keep_going=True), key=lambda r: r['index'])
     summary, manifest = summarise_run(results)
-    summary.update(worlds=sorted({r['world'] for r in results}), dart_scale=dart_scale, seed=seed)
+    summary.update(worlds=sorted({r['world'] for r in results}), dart_scale=dart_scale, seed=seed,
+                   localisation=localisation)
     write_json(out_dir / 'generate.json', {'summary': summary, **manifest})
     return summary
 

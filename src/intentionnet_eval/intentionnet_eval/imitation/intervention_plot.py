@@ -76,7 +76,15 @@ def plot_interventions(report: dict[str, Any], maps_of: Callable[[str], tuple[An
         ax.tick_params(labelsize=6)
     for ax in axes.ravel()[len(events):]:
         ax.axis('off')
-    fig.tight_layout()
+    from matplotlib.lines import Line2D
+
+    key = [Line2D([], [], color='tab:red', lw=1.5, label='stepped in here'),
+           Line2D([], [], color='tab:green', lw=0.5, label='the 8 s before'),
+           Line2D([], [], color='tab:blue', ls='--', label='route (dot: onwards)'),
+           Line2D([], [], color='0.7', lw=4, label='furniture, off path')]
+    wide = columns >= 3
+    fig.legend(handles=key, loc='lower center', ncol=4 if wide else 2, fontsize=6, frameon=False)
+    fig.tight_layout(rect=(0.0, (0.05 if wide else 0.1) / rows, 1.0, 1.0))   # room for the key below
     tmp = path.with_name(f'.{path.stem}.tmp.png')
     fig.savefig(tmp, dpi=90)
     plt.close(fig)

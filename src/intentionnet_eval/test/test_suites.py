@@ -118,11 +118,29 @@ def test_table1_tasks_plan_and_grow_in_difficulty():
     turns = {}
     for name, make in maps.TABLE1_TASKS.items():
         task = make()
-        path = plan_through(task.grid, task.waypoints)
+        path = plan_through(task.grid, task.waypoints, PlannerConfig())
         assert polyline_length(path) > 50.0
         route = single_layer_route(task.grid.map_id, path, PlannerConfig())
         turns[name] = sum(i.word in ('left', 'right') for i in route.intentions)
     assert turns['a'] <= 2 < turns['b'] and turns['c'] >= 8 and turns['e'] >= 8
+
+
+def test_table1_routes_are_centred_as_the_planner_node_centres_them():
+    from dataclasses import replace
+
+    from intentionnet_planner.search.centring import clearance_at
+    from intentionnet_planner.search.config import PlannerConfig
+
+    task = maps.TABLE1_TASKS['a']()             # a 4 m curving corridor: A* cuts its bends
+    field = task.grid.clearance()
+
+    def clearance(config):
+        path = plan_through(task.grid, task.waypoints, config)
+        return clearance_at(path, field, task.grid.resolution, task.grid.origin)
+
+    centred, hugging = clearance(PlannerConfig()), clearance(replace(PlannerConfig(), centre_clearance_m=0.0))
+    assert np.median(centred) > np.median(hugging) + 0.3
+    assert centred.min() >= hugging.min() - task.grid.resolution
 
 
 def test_office_variants_are_wrong_in_the_ways_table3_says():

@@ -41,7 +41,7 @@ def run(ctx: SuiteContext) -> dict[str, Any]:
     rows, panels = [], []
     for task_name in section['tasks']:
         task = TABLE1_TASKS[task_name]()
-        path = truncate(plan_through(task.grid, task.waypoints), ctx.max_route_m())
+        path = truncate(plan_through(task.grid, task.waypoints, planner_config), ctx.max_route_m())
         layer = task.grid.map_id
         planner = PlannerSide(single_layer_route(layer, path, planner_config), {layer: task.grid}, planner_config)
         sim = ctx.sim(task.world_grid, task.scenario if task.obstacles else None, ctx.seed)

@@ -55,14 +55,15 @@ def run(ctx: SuiteContext) -> dict[str, Any]:
     settings, planner_config = ctx.trial_settings(), ctx.planner_config()
     truth = office()
     variants = office_variants(truth)
-    reference = truncate(plan_through(truth.grid, truth.waypoints), ctx.max_route_m())
+    reference = truncate(plan_through(truth.grid, truth.waypoints, planner_config), ctx.max_route_m())
     goal = tuple(reference[-1])
     layer = truth.grid.map_id
     sim = ctx.sim(truth.world_grid, truth.scenario, ctx.seed)
     rows, truth_panels, map_panels = [], [], []
     for name in section['variants']:
         variant = variants[name]
-        planned = plan_through(variant.grid, [variant.to_map(*truth.waypoints[0]), variant.to_map(*goal)])
+        planned = plan_through(variant.grid, [variant.to_map(*truth.waypoints[0]), variant.to_map(*goal)],
+                               planner_config)
         planner = PlannerSide(single_layer_route(layer, planned, planner_config), {layer: variant.grid},
                               planner_config)
         believed_start = start_pose(planned, np.random.default_rng(0), jitter=False)

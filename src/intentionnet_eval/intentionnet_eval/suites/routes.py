@@ -8,12 +8,13 @@ from itertools import pairwise
 import numpy as np
 
 
-def plan_through(grid, waypoints: Sequence[tuple[float, float]], snap_distance_m: float = 1.5) -> np.ndarray:
-    """A* legs between consecutive waypoints on the plan's inflated free space, joined into one polyline."""
+def plan_through(grid, waypoints: Sequence[tuple[float, float]], planner_config,
+                 snap_distance_m: float = 1.5) -> np.ndarray:
+    """A* legs between consecutive waypoints, centred as the planner node centres them, joined into one polyline."""
     from intentionnet_planner.search.floor_plan import FloorPlanSearch
     from intentionnet_planner.search.grid_astar import PlanningError
 
-    search = FloorPlanSearch(grid, snap_distance_m)
+    search = FloorPlanSearch(grid, snap_distance_m, planner_config.centre_clearance_m)
     pieces = []
     for index, (start, goal) in enumerate(pairwise(waypoints)):
         path = search.paths(start, [goal], what=f'waypoint {index}', goal_names=[f'waypoint {index + 1}'])[0]

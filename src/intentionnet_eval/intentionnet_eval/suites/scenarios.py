@@ -34,7 +34,7 @@ def run(ctx: SuiteContext) -> dict[str, Any]:
     settings, planner_config = ctx.trial_settings(), ctx.planner_config()
     task = corridor(section['corridor_length_m'])
     centre_y = task.waypoints[0][1]
-    path = plan_through(task.grid, ((START_X, centre_y), task.waypoints[1]))
+    path = plan_through(task.grid, ((START_X, centre_y), task.waypoints[1]), planner_config)
     layer = task.grid.map_id
     planner = PlannerSide(single_layer_route(layer, path, planner_config), {layer: task.grid}, planner_config)
     park = (1.25, centre_y)

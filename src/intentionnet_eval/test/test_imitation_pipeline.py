@@ -270,6 +270,30 @@ def test_a_checkpoint_is_compared_with_an_earlier_report_of_the_same_routes_only
     assert result.returncode == 2 and 'drove other worlds, routes or settings' in result.stderr
 
 
+def test_several_seeds_pool_the_routes_each_seed_alone_would_drive(expert_and_pid, config):
+    from intentionnet_eval.imitation.evaluate_command import evaluate, settings_digest
+
+    alone, _ = expert_and_pid   # seed 5
+    worlds = parse_world_spec('corridors:1@11')
+    pooled = evaluate({'expert': None}, worlds, 1, config[1], seed=(6, 5), workers=2, localisation='odometry',
+                      progress=False)
+    episodes = pooled['episodes']['expert']
+    assert [(e['index'], e['seed']) for e in episodes] == [(0, 6), (1, 5)]
+    same = {key: episodes[1][key] for key in ('route_length_m', 'success', 'interventions', 'driven_m')}
+    assert same == {key: alone['episodes']['expert'][0][key] for key in same}
+    assert episodes[0]['route_length_m'] != episodes[1]['route_length_m']   # seed 6 draws another route
+    assert pooled['seed'] == [6, 5] and pooled['controllers']['expert']['episodes'] == 2
+    assert settings_digest(worlds, 1, (5,), 'odometry', config[1]) == alone['settings_sha256']
+    assert settings_digest(worlds, 1, (5, 6), 'odometry', config[1]) != pooled['settings_sha256']
+
+
+def test_evaluate_policy_refuses_a_seed_named_twice(config):
+    result = subprocess.run([sys.executable, '-m', 'intentionnet_bringup.cli', 'evaluate-policy', '--config',
+                             str(config[0]), '--worlds', 'corridors:1@11', '--seed', '7', '8', '7'],
+                            capture_output=True, text=True)
+    assert result.returncode == 2 and '--seed 7 8 7 names a seed twice' in result.stderr
+
+
 def test_generate_goes_on_past_a_failing_episode_and_names_it(config, tmp_path, monkeypatch):
     from intentionnet_eval.imitation import episode as episode_module
 

@@ -50,7 +50,9 @@ def register(subparsers) -> None:
                         help='compare every checkpoint with controller NAME (default: its first checkpoint) of an '
                              'earlier --out report of the same worlds, routes and settings, instead of driving it '
                              'again (the evaluation is deterministic)')
-    add_common_arguments(parser)
+    add_common_arguments(parser, seed_help='route seeds (default from the config); several are driven as one '
+                                           'evaluation and pooled into one report, routes numbered seed after seed '
+                                           '(the held-out figures of models/*.md are --seed 7 8 9 10)')
     parser.set_defaults(func=run)
 
 
@@ -74,7 +76,10 @@ def run(args) -> int:
         print(f'evaluate-policy: checkpoint not found: {", ".join(missing)}', file=sys.stderr)
         return 2
     episodes_per_world = args.episodes_per_world or settings['episodes_per_world']
-    seed = settings['seed'] if args.seed is None else args.seed
+    seed = route_seeds(settings['seed'] if args.seed is None else args.seed)
+    if len(set(seed)) < len(seed):
+        print(f'evaluate-policy: --seed {" ".join(map(str, seed))} names a seed twice', file=sys.stderr)
+        return 2
     localisation = args.localisation or settings['localisation']
     try:
         planner = PlannerConfig.from_mapping(config['planner'], 'planner')
@@ -118,27 +123,39 @@ def run(args) -> int:
     return 0
 
 
+def route_seeds(seed: int | list[int] | tuple[int, ...]) -> tuple[int, ...]:
+    """One seed or several, as a tuple."""
+    return (seed,) if isinstance(seed, int) else tuple(seed)
+
+
 def evaluate(controllers: dict[str, str | tuple[str, str] | None], sources, episodes_per_world: int,
-             config: dict[str, Any], seed: int, workers: int, localisation: str,
+             config: dict[str, Any], seed: int | tuple[int, ...], workers: int, localisation: str,
              progress: bool = True, on_controller: Callable[[dict[str, Any]], None] | None = None) -> dict[str, Any]:
     """Run every controller on the same routes (route i of world w is drawn from (seed, index)).
 
-    A controller is None (the expert), a checkpoint path, or (method, baselines YAML) for a classical baseline.
-    `on_controller` gets the report so far after each one: an hour of driving is not lost to a stop."""
+    Several seeds are pooled: seed p's routes are those of a run with that seed alone, numbered after the p
+    seeds before it, so reports pair route by route. A controller is None (the expert), a checkpoint path, or
+    (method, baselines YAML) for a classical baseline. `on_controller` gets the report so far after each one:
+    an hour of driving is not lost to a stop."""
     from intentionnet_eval.imitation.runner import Job, run_jobs
 
+    seeds = route_seeds(seed)
+    per_seed = len(sources) * episodes_per_world
     digest = settings_digest(sources, episodes_per_world, seed, localisation, config)
-    report: dict[str, Any] = {'localisation': localisation, 'seed': seed, 'episodes_per_world': episodes_per_world,
+    report: dict[str, Any] = {'localisation': localisation, 'seed': report_seed(seeds),
+                              'episodes_per_world': episodes_per_world,
                               'worlds': [s.name for s in sources], 'settings_sha256': digest,
                               'controllers': {}, 'episodes': {}}
     for name, controller in controllers.items():
         baseline = controller if isinstance(controller, tuple) else None
         driver = 'expert' if controller is None else 'baseline' if baseline else 'policy'
-        jobs = [Job(index=w * episodes_per_world + k, source=source, route_kind='eval', seed=seed, config=config,
+        jobs = [Job(index=w * episodes_per_world + k, source=source, route_kind='eval', seed=s, config=config,
                     driver=driver, dart_scale=0.0, localisation=localisation,
                     policy_path=None if baseline else controller, baseline=baseline, fixed_appearance=True)
-                for w, source in enumerate(sources) for k in range(episodes_per_world)]
-        results = sorted(run_jobs(jobs, workers, f'evaluate {name}', progress), key=lambda r: r['index'])
+                for s in seeds for w, source in enumerate(sources) for k in range(episodes_per_world)]
+        results = [{**r, 'index': seeds.index(r['seed']) * per_seed + r['index']}
+                   for r in run_jobs(jobs, workers, f'evaluate {name}', progress)]
+        results.sort(key=lambda r: r['index'])
         report['controllers'][name] = aggregate(results)
         report['episodes'][name] = results
         if on_controller is not None:
@@ -147,10 +164,17 @@ def evaluate(controllers: dict[str, str | tuple[str, str] | None], sources, epis
     return report
 
 
-def settings_digest(sources, episodes_per_world: int, seed: int, localisation: str, config: dict[str, Any]) -> str:
+def report_seed(seeds: tuple[int, ...]) -> int | list[int]:
+    """The report's seed: a number for one, a list for several (as a one-seed report has always said)."""
+    return seeds[0] if len(seeds) == 1 else list(seeds)
+
+
+def settings_digest(sources, episodes_per_world: int, seed: int | tuple[int, ...], localisation: str,
+                    config: dict[str, Any]) -> str:
     """What decides the routes and how they are driven, hashed: two reports with the same digest drove the same
     routes under the same rules (with the same code), so their controllers can be paired route by route."""
-    setup = {'worlds': [s.name for s in sources], 'episodes_per_world': episodes_per_world, 'seed': seed,
+    setup = {'worlds': [s.name for s in sources], 'episodes_per_world': episodes_per_world,
+             'seed': report_seed(route_seeds(seed)),
              'localisation': localisation,
              **{section: config[section] for section in ('sim', 'episode', 'expert', 'dart', 'planner', 'routes')}}
     return hashlib.sha256(json.dumps(setup, sort_keys=True, default=str).encode()).hexdigest()
@@ -297,7 +321,8 @@ def plot_report(report: dict[str, Any], path: Path) -> None:
         ax.bar(np.arange(len(worlds)) + i * width, values, width, label=f'{name} (success {success:.0%})')
     ax.set_xticks(np.arange(len(worlds)) + 0.4 - width / 2, worlds, rotation=40, ha='right', fontsize=8)
     ax.set_ylabel('interventions per 100 m')
-    ax.set_title(f'closed loop, {report["episodes_per_world"]} route(s) per world, seed {report["seed"]}, '
+    seeds = ' '.join(map(str, route_seeds(report['seed'])))
+    ax.set_title(f'closed loop, {report["episodes_per_world"]} route(s) per world, seed {seeds}, '
                  f'intentions from {report["localisation"]}')
     ax.legend(fontsize=8)
     fig.tight_layout()

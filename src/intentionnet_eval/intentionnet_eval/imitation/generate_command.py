@@ -36,11 +36,14 @@ def register(subparsers) -> None:
     parser.set_defaults(func=run)
 
 
-def add_common_arguments(parser: argparse.ArgumentParser) -> None:
-    """Options every imitation command shares."""
+def add_common_arguments(parser: argparse.ArgumentParser, seed_help: str | None = None) -> None:
+    """Options every imitation command shares; with seed_help, --seed takes several seeds."""
     parser.add_argument('--config', type=Path, default=None, help='imitation config (default: config/imitation.yaml)')
     parser.add_argument('--workers', type=int, default=None, help='parallel processes (default from the config)')
-    parser.add_argument('--seed', type=int, default=None, help='base random seed (default from the config)')
+    if seed_help is None:
+        parser.add_argument('--seed', type=int, default=None, help='base random seed (default from the config)')
+    else:
+        parser.add_argument('--seed', type=int, nargs='+', default=None, metavar='SEED', help=seed_help)
     parser.add_argument('--json', action='store_true', help='print the summary as JSON')
     parser.add_argument('--no-progress', action='store_true', help='no progress bar')
 

@@ -1,4 +1,5 @@
-"""Training-time data rules: intention balancing by subsampling, the mirror augmentation, colour jitter."""
+"""Training-time data rules: intention balancing by subsampling, the mirror augmentation, colour jitter and the
+LPE pose jitter."""
 
 from __future__ import annotations
 
@@ -6,6 +7,7 @@ import math
 
 import numpy as np
 import torch
+import torch.nn.functional as F  # noqa: N812 - the usual name
 from torch import Tensor
 
 MIRRORED = {'left': 'right', 'right': 'left'}
@@ -99,3 +101,24 @@ def colour_jitter(images: Tensor, strength: dict[str, float], generator: torch.G
     pixels = images.reshape(b, -1, 3, images.shape[-2] * images.shape[-1])
     x = ((scale.view(b, 1, 1) * matrix).unsqueeze(1) @ pixels).view_as(images)
     return (x + offset[..., None, None]).clamp_(0, 1)
+
+
+def lpe_pose_jitter(lpe: Tensor, shift_px: float, yaw_deg: float, generator: torch.Generator | None = None) -> Tensor:
+    """Shift and turn each window's LPE images about the robot (the centre) as a pose error of odometry would.
+
+    Recorded LPE images drawn from the true pose never show the pixel or two by which drifting odometry moves
+    the map; this draws one error per window (drift changes slowly), each axis uniform in +-shift_px and the
+    heading in +-yaw_deg. The whole image moves, the red past path too, which odometry would keep at the
+    centre. Nearest sampling keeps the map's cells sharp as the renderer draws them; the border is repeated.
+    lpe (B, T, 3, H, W) with H == W."""
+    if shift_px <= 0 and yaw_deg <= 0:
+        return lpe
+    b, t, c, h, w = lpe.shape
+    yaw = (torch.rand(b, generator=generator) * 2 - 1) * math.radians(yaw_deg)
+    shift = (torch.rand(b, 2, generator=generator) * 2 - 1) * shift_px * 2 / torch.tensor([w, h])
+    cos, sin = torch.cos(yaw), torch.sin(yaw)
+    theta = torch.stack([torch.stack([cos, -sin, shift[:, 0]], -1), torch.stack([sin, cos, shift[:, 1]], -1)], 1)
+    grid = F.affine_grid(theta.to(lpe), [b, c, h, w], align_corners=False).repeat_interleave(t, 0)
+    moved = F.grid_sample(lpe.reshape(b * t, c, h, w), grid, mode='nearest', padding_mode='border',
+                          align_corners=False)
+    return moved.view(b, t, c, h, w)

@@ -41,6 +41,10 @@ TRAINING_DEFAULTS: dict[str, Any] = {
     'val_fraction': 0.1,
     'colour_jitter': {'brightness': 0.4, 'contrast': 0.4, 'saturation': 0.4, 'hue': 0.1},
     'mirror_probability': 0.5,
+    # intentionnet_lpe: each window's LPE images shifted (each axis, pixels) and turned (degrees) at random about
+    # the robot, as drifting odometry moves them (one pixel is 0.31 m at 64 px over 20 m). 0: off, as the shipped
+    # lpe_sim.pt was trained.
+    'lpe_pose_jitter': {'shift_px': 0.0, 'yaw_deg': 0.0},
     'balance': {'enabled': True, 'min_share': 0.2, 'ratio': 1.0},
     'grad_clip': 10.0,
     # The linear error of a label that turns on the spot (no faster than max_linear_mps, at least min_angular_radps)
@@ -110,6 +114,9 @@ def _validate(config: dict[str, Any], name: str) -> None:
         raise ConfigError(f'{name}: "training.ema_decay" must be in [0, 1), got {training["ema_decay"]}')
     if training['turn_on_the_spot']['linear_weight'] <= 0.0:
         raise ConfigError(f'{name}: "training.turn_on_the_spot.linear_weight" must be positive')
+    jitter = training['lpe_pose_jitter']
+    if jitter['shift_px'] < 0.0 or jitter['yaw_deg'] < 0.0:
+        raise ConfigError(f'{name}: "training.lpe_pose_jitter" needs shift_px and yaw_deg >= 0, got {jitter}')
     if not 0.0 <= training['val_fraction'] < 1.0:
         raise ConfigError(f'{name}: "training.val_fraction" must be in [0, 1)')
     for key in ('left', 'center', 'right', 'cmd_vel', 'intention'):

@@ -22,7 +22,7 @@ from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
 
 from intentionnet_common.files import file_sha256
 
-from .augment import balanced_selection, colour_jitter, mirror, mirror_table, window_classes
+from .augment import balanced_selection, colour_jitter, lpe_pose_jitter, mirror, mirror_table, window_classes
 from .checkpoint import CheckpointError, checkpoint_dict, read_checkpoint, resumable, save_checkpoint
 from .config import ConfigError, learning_rate, load_config, model_config_only
 from .dataset import Dataset, DatasetError, open_dataset
@@ -187,12 +187,14 @@ class Trainer:
         return x
 
     def prepare(self, batch: dict[str, Tensor], augment: bool) -> tuple[Tensor, Tensor, Tensor]:
-        """Normalised inputs and [-1, 1] targets, with jitter and mirroring when augmenting."""
+        """Normalised inputs and [-1, 1] targets, with colour and LPE pose jitter and mirroring when augmenting."""
         images = self._images(batch['images'])
         intention = self._images(batch['lpe']) if self.lpe else batch['intention'].to(self.device)
         command = batch['command'].to(self.device).float()
         if augment:
             images = colour_jitter(images, self.train_cfg['colour_jitter'])
+            if self.lpe:
+                intention = lpe_pose_jitter(intention, **self.train_cfg['lpe_pose_jitter'])
             flip = torch.rand(images.shape[0]) < self.train_cfg['mirror_probability']
             images, intention, command = mirror(images, intention, command, flip.to(self.device),
                                                 self.camera_table, self.intention_table)

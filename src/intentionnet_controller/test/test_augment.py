@@ -1,4 +1,4 @@
-"""Balancing by subsampling (fresh per epoch) and the mirror rule."""
+"""Balancing by subsampling (fresh per epoch), the mirror rule, colour jitter and LPE pose jitter."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ from intentionnet_controller.augment import (
     balanced_selection,
     colour_jitter,
     hue_rotation,
+    lpe_pose_jitter,
     mirror,
     mirror_table,
     window_classes,
@@ -83,3 +84,38 @@ def test_colour_jitter_composes_its_four_adjustments_exactly():
     stepwise = one_adjustment_after_another(images, strength, torch.Generator().manual_seed(5))
     torch.testing.assert_close(composed, stepwise, atol=1e-5, rtol=0)
     assert (composed - images).abs().max() > 0.05
+
+
+def lit_pixels(image: torch.Tensor) -> np.ndarray:
+    """(row, column) of the lit pixels of one (3, H, W) image."""
+    return image[0].nonzero().numpy()
+
+
+def test_lpe_pose_jitter_moves_each_window_as_one_by_at_most_its_bound():
+    lpe = torch.zeros(16, 4, 3, 16, 16)
+    lpe[:, :, :, 5, 9] = 1
+    moved = lpe_pose_jitter(lpe, shift_px=1.5, yaw_deg=0.0, generator=torch.Generator().manual_seed(3))
+    offsets = set()
+    for window in moved:
+        assert all(torch.equal(frame, window[0]) for frame in window)   # one pose error per window
+        (row, col), = lit_pixels(window[0])
+        assert abs(row - 5) <= 2 and abs(col - 9) <= 2
+        offsets.add((row - 5, col - 9))
+    assert len(offsets) > 3
+
+
+def test_lpe_pose_jitter_turns_the_map_about_the_robot():
+    lpe = torch.zeros(32, 1, 3, 32, 32)
+    lpe[:, :, :, 1:4, 15:18] = 1                  # a blob 14 px straight ahead of the centre (16, 16)
+    turned = lpe_pose_jitter(lpe, shift_px=0.0, yaw_deg=20.0, generator=torch.Generator().manual_seed(4))
+    angles = []
+    for window in turned:
+        row, col = lit_pixels(window[0]).mean(0) + 0.5 - 16
+        assert abs(math.hypot(row, col) - 14) < 1.0
+        angles.append(math.degrees(math.atan2(col, -row)))
+    assert max(abs(a) for a in angles) < 20 + 4 and max(angles) - min(angles) > 15
+
+
+def test_lpe_pose_jitter_of_zero_leaves_the_images_as_they_are():
+    lpe = torch.rand(2, 3, 3, 8, 8)
+    assert lpe_pose_jitter(lpe, 0.0, 0.0) is lpe

@@ -15,7 +15,7 @@ from conftest import tiny_config
 
 from intentionnet_common.files import file_sha256
 from intentionnet_controller.checkpoint import CheckpointError
-from intentionnet_controller.config import ConfigError
+from intentionnet_controller.config import ConfigError, load_config
 from intentionnet_controller.training import train
 
 OVERFIT = {'val_fraction': 0.0, 'mirror_probability': 0.0, 'base_lr': 5e-4, 'weight_decay': 0.0,
@@ -191,3 +191,23 @@ def test_a_turn_on_the_spot_weight_that_is_not_positive_is_refused(dataset_dir, 
     config['training']['turn_on_the_spot'] = {'linear_weight': 0.0, 'max_linear_mps': 0.05, 'min_angular_radps': 0.5}
     with pytest.raises(ConfigError, match=r'turn_on_the_spot\.linear_weight'):
         train(config, dataset_dir, tmp_path / 'run', epochs=1, progress=False)
+
+
+def test_a_negative_lpe_pose_jitter_is_refused():
+    config = tiny_config()
+    config['training']['lpe_pose_jitter'] = {'shift_px': -1.0, 'yaw_deg': 2.0}
+    with pytest.raises(ConfigError, match=r'training\.lpe_pose_jitter'):
+        load_config(config)
+
+
+def test_an_lpe_controller_trains_with_its_lpe_images_jittered(bag, tmp_path):
+    from intentionnet_controller.checkpoint import read_checkpoint
+    from intentionnet_controller.dataset import build_dataset
+
+    jitter = {'shift_px': 2.0, 'yaw_deg': 3.0}
+    config = tiny_config('intentionnet_lpe', lpe_pose_jitter=jitter, val_fraction=0.2)
+    config['dataset']['topics'] = {'lpe': 'intention/lpe'}
+    build_dataset([bag], tmp_path / 'set', config, progress=False)
+    summary = train(config, tmp_path / 'set', tmp_path / 'run', epochs=1, progress=False)
+    assert summary['epochs_done'] == 1 and torch.isfinite(torch.tensor(summary['best_val_loss']))
+    assert read_checkpoint(tmp_path / 'run' / 'last.pt')['training_config']['lpe_pose_jitter'] == jitter

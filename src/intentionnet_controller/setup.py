@@ -22,6 +22,7 @@ setup(
         'intentionnet.commands': [
             'dataset = intentionnet_controller.commands:register_dataset',
             'train = intentionnet_controller.commands:register_train',
+            'validate = intentionnet_controller.commands:register_validate',
             'export = intentionnet_controller.commands:register_export',
             'average = intentionnet_controller.commands:register_average',
             'replay = intentionnet_controller.replay:register',

@@ -1,4 +1,4 @@
-"""`intentionnet dataset build`, `train`, `export` and `average`: argument parsing only."""
+"""`intentionnet dataset build`, `train`, `validate`, `export` and `average`: argument parsing only."""
 
 from __future__ import annotations
 
@@ -138,6 +138,40 @@ def _torchrun(args: argparse.Namespace, nproc: int) -> int:
             command += [flag, str(value)]
     command += ['--resume'] * args.resume + ['--json'] * args.json
     return subprocess.call(command)
+
+
+def register_validate(subparsers) -> None:
+    """`intentionnet validate --checkpoint CKPT... --data DIR...`."""
+    parser = subparsers.add_parser(
+        'validate', help='score checkpoints offline on datasets (loss, mean absolute errors)',
+        description='Each checkpoint over every frame of each dataset, as training validates (no dropout or '
+                    'augmentation): loss and mean absolute errors. Compares recordings of the same episodes, e.g. '
+                    'LPE images from the true pose and from odometry (`generate --localisation`).')
+    parser.add_argument('--checkpoint', nargs='+', required=True, type=Path, metavar='CKPT')
+    parser.add_argument('--data', nargs='+', required=True, type=Path, metavar='DIR', help='dataset folders')
+    parser.add_argument('--json', action='store_true', help='print the scores as JSON')
+    parser.set_defaults(func=run_validate)
+
+
+def run_validate(args: argparse.Namespace) -> int:
+    """Score every checkpoint on every dataset, then print a table."""
+    from .checkpoint import CheckpointError
+    from .config import ConfigError
+    from .dataset import DatasetError
+    from .training import validate_checkpoint
+
+    try:
+        scores = [validate_checkpoint(c, d) for c in args.checkpoint for d in args.data]
+    except (CheckpointError, ConfigError, DatasetError, OSError) as exc:
+        return _fail(exc)
+    if args.json:
+        print(json.dumps(scores, indent=2))
+        return 0
+    print(f'{"checkpoint":<40} {"data":<40} {"frames":>8} {"loss":>8} {"|dv| m/s":>9} {"|dw| rad/s":>10}')
+    for s in scores:
+        print(f'{s["checkpoint"]:<40} {s["data"]:<40} {s["frames"]:>8} {s["loss"]:>8.4f} '
+              f'{s["mae_linear_mps"]:>9.3f} {s["mae_angular_radps"]:>10.3f}')
+    return 0
 
 
 def register_export(subparsers) -> None:

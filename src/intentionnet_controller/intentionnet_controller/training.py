@@ -474,6 +474,25 @@ def train(config: str | Path | dict[str, Any] | None, data_dir: str | Path, out_
     return summary
 
 
+def validate_checkpoint(checkpoint: str | Path, data_dir: str | Path, device: str | None = None) -> dict[str, Any]:
+    """A checkpoint's loss and mean absolute errors on every frame of a dataset, as training validates.
+
+    Offline: how well it predicts those labels, e.g. the same episodes recorded with the LPE image drawn from
+    the true pose and from drifting odometry (`generate --localisation`), or real teleoperation bags."""
+    payload = read_checkpoint(checkpoint)
+    cfg = load_config({'model': model_config_only(payload['model_config']),
+                       'training': {**payload.get('training_config', {}), 'val_fraction': 0.0}})
+    dataset = open_dataset(data_dir)
+    trainer = Trainer(cfg, dataset, Path(data_dir), Distributed(), torch.device(device or 'cpu'), progress=False)
+    trainer.val_segments = trainer.train_segments   # every frame is scored
+    trainer._load_weights(Path(checkpoint), payload)
+    scores = trainer.validate()
+    if not scores:
+        raise DatasetError(f'{data_dir}: no window of {cfg["training"]["k1"]} frames to score')
+    return {'checkpoint': str(checkpoint), 'data': str(data_dir),
+            'frames': sum(s.stop - s.start for s in trainer.val_segments), **scores}
+
+
 def _check_continuation_setting(name: str, value: float | None, expected: str, config_key: str, continuing: bool,
                                 valid: bool) -> None:
     """--lr, --dropout and --ema-decay change a run that goes on from earlier weights; a new run reads its config."""

@@ -211,3 +211,22 @@ def test_an_lpe_controller_trains_with_its_lpe_images_jittered(bag, tmp_path):
     summary = train(config, tmp_path / 'set', tmp_path / 'run', epochs=1, progress=False)
     assert summary['epochs_done'] == 1 and torch.isfinite(torch.tensor(summary['best_val_loss']))
     assert read_checkpoint(tmp_path / 'run' / 'last.pt')['training_config']['lpe_pose_jitter'] == jitter
+
+
+def test_validate_scores_every_frame_and_a_trained_checkpoint_better(dataset_dir, checkpoint, tmp_path, capsys):
+    import argparse
+
+    from intentionnet_controller.commands import run_validate
+    from intentionnet_controller.dataset import open_dataset
+    from intentionnet_controller.training import validate_checkpoint
+
+    torch.manual_seed(0)
+    config = tiny_config(**OVERFIT)
+    config['model']['dropout'] = 0.0
+    train(config, dataset_dir, tmp_path / 'run', epochs=10, progress=False)
+    untrained = validate_checkpoint(checkpoint, dataset_dir)
+    trained = validate_checkpoint(tmp_path / 'run' / 'last.pt', dataset_dir)
+    assert untrained['frames'] == sum(len(s.intention) for s in open_dataset(dataset_dir).sequences)
+    assert trained['loss'] < 0.5 * untrained['loss']
+    args = argparse.Namespace(checkpoint=[checkpoint, tmp_path / 'missing.pt'], data=[dataset_dir], json=True)
+    assert run_validate(args) == 1 and 'missing.pt' in capsys.readouterr().err

@@ -43,7 +43,7 @@ TRAINING_DEFAULTS: dict[str, Any] = {
     'mirror_probability': 0.5,
     # intentionnet_lpe: each window's LPE images shifted (each axis, pixels) and turned (degrees) at random about
     # the robot, as drifting odometry moves them (one pixel is 0.31 m at 64 px over 20 m). 0: off, as the shipped
-    # lpe_sim.pt was trained.
+    # lpe_sim.pt was trained; with labels that follow the true route it drove worse (models/lpe_sim.md).
     'lpe_pose_jitter': {'shift_px': 0.0, 'yaw_deg': 0.0},
     'balance': {'enabled': True, 'min_share': 0.2, 'ratio': 1.0},
     'grad_clip': 10.0,

@@ -13,6 +13,8 @@ episode:
   min_speed_mps: 0.4         # an episode fails when it takes longer than length / 0.4 m/s + 20 s
   time_slack_s: 20.0
   turn_round_radps: 0.9      # as config/controller.yaml: a policy is turned round on the spot while the tracker says so
+  expert_follows: truth      # the pose the expert follows the route from (walls are avoided at the truth either way);
+                             # estimate: the drifting estimate the recorded LPE is drawn at (with --localisation odometry)
 routes:
   train: {min_length_m: 30.0, max_length_m: 90.0, min_turns: 1}
   eval: {min_length_m: 100.0, max_length_m: 300.0, min_turns: 3}

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from intentionnet_common.config import ConfigError
 from intentionnet_common.geometry import Pose2D
 from intentionnet_eval.imitation.config import load_imitation_config
 from intentionnet_eval.imitation.expert import DartConfig, DartNoise, ExpertDriver
@@ -183,3 +184,33 @@ def test_expert_keeps_the_whole_body_clear_when_a_turn_would_swing_it_into_a_wal
     assert driver._swept_clearance(here, v, w) >= driver.config.body_margin_m
     assert driver._clear_of_walls(here, 0.5, 0.0) == (0.5, 0.0)   # straight on along it is fine
     assert driver._clear_of_walls(here, 0.0, 0.0) == (0.0, 0.0)   # and standing still never starts a move
+
+
+def test_an_expert_following_its_believed_pose_steers_from_it_but_keeps_clear_of_walls_at_the_truth():
+    route = np.stack([np.linspace(0, 20, 81), np.zeros(81)], 1)
+    on_route, believed_left = Pose2D(2.0, 0.0, 0.0), Pose2D(2.0, 1.0, 0.0)
+    open_space = lambda points: np.full(len(points), 5.0)   # noqa: E731
+    walled_at_truth = lambda points: np.where(np.abs(points[:, 1]) < 0.5, 0.4, 5.0)   # noqa: E731
+
+    def settled(clearance, believed=None):
+        driver = ExpertDriver(route, clearance)
+        for _ in range(30):
+            command = driver.command(on_route, 0.1, believed=believed)
+        return command
+
+    assert abs(settled(open_space)[1]) < 0.05
+    v_open, w = settled(open_space, believed_left)
+    assert w < -0.1                                        # it believes it is left of the route: steers right
+    assert settled(walled_at_truth, believed_left)[0] < 0.6 * v_open   # slowed by the walls where it truly is
+
+
+def test_an_expert_following_the_drifting_estimate_completes_a_training_route(tmp_path):
+    path = tmp_path / 'imitation.yaml'
+    path.write_text('episode: {expert_follows: estimate}\n')
+    config = load_imitation_config(path)
+    result = run_job(Job(index=0, source=parse_world_spec('corridors:1@3')[0], route_kind='train', seed=2,
+                         config=config, dart_scale=0.0, localisation='odometry'))
+    assert result['success'] and result['final_drift_m'] > 0.0, result
+    path.write_text('episode: {expert_follows: odometry}\n')
+    with pytest.raises(ConfigError, match=r'episode\.expert_follows'):
+        load_imitation_config(path)

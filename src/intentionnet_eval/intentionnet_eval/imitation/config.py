@@ -35,6 +35,9 @@ EPISODE_DEFAULTS: dict[str, Any] = {
     'record_lpe': False,
     'lpe_size_px': 64,
     'lpe_width_m': 20.0,
+    'expert_follows': 'truth',          # truth | estimate: the pose the expert follows the route from (walls are
+                                        # always avoided at the truth); estimate: the believed pose the tracker and
+                                        # LPE are drawn at, so its labels follow the route the LPE image shows
 }
 
 DEFAULTS: dict[str, Any] = {
@@ -67,6 +70,7 @@ DEFAULTS: dict[str, Any] = {
 
 
 LOCALISATIONS = ('truth', 'odometry')
+LOCALISED_POSES = ('truth', 'estimate')   # episode.expert_follows
 FREE_FORM = {'planner': 'PlannerConfig overrides, checked by the planner',
              'controller': 'the controller training config, checked by intentionnet train'}
 
@@ -86,6 +90,9 @@ def load_imitation_config(path: str | Path | None) -> dict[str, Any]:
         localisation = merged[section]['localisation']
         if localisation not in LOCALISATIONS:
             raise ConfigError(f'{path}: "{section}.localisation" must be truth or odometry, got {localisation!r}')
+    if merged['episode']['expert_follows'] not in LOCALISED_POSES:
+        raise ConfigError(f'{path}: "episode.expert_follows" must be truth or estimate, '
+                          f'got {merged["episode"]["expert_follows"]!r}')
     shares = merged['dagger']['expert_share']
     if not (isinstance(shares, list) and all(0.0 <= float(b) <= 1.0 for b in shares)):
         raise ConfigError(f'{path}: "dagger.expert_share" must be a list of numbers in [0, 1]')

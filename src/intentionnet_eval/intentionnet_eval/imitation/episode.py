@@ -61,6 +61,7 @@ class EpisodeSettings:
     record_lpe: bool = False
     lpe_size_px: int = 64
     lpe_width_m: float = 20.0
+    expert_follows: str = 'truth'      # truth | estimate: the pose the expert follows the route from
     intervention: InterventionPolicy = field(default_factory=InterventionPolicy)   # stuck, and lost as the demo's
     expert: ExpertConfig = field(default_factory=ExpertConfig)                     # operator (episode section)
     dart: DartConfig = field(default_factory=DartConfig)
@@ -238,7 +239,8 @@ class Episode:
                     state = tracker.update(layer, estimate.x, estimate.y, estimate.yaw)
             word = state.word
             finish.update(pose, expert)
-            label = (0.0, 0.0) if finish.standing else expert.command(pose, dt, _turn_side(state))
+            believed = estimate if s.expert_follows == 'estimate' else None
+            label = (0.0, 0.0) if finish.standing else expert.command(pose, dt, _turn_side(state), believed)
             needs_images = recorder is not None or (policy is not None and not use_expert and not _is_baseline(policy))
             images = self.sim.render() if needs_images else None
             lpe = self._lpe(estimate, past, following) if (s.record_lpe and needs_images) or _is_lpe(policy) else None

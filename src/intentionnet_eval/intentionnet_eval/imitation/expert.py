@@ -104,11 +104,14 @@ class ExpertDriver:
         """Whether the goal is reached."""
         return bool(np.hypot(pose.x - self.route[-1, 0], pose.y - self.route[-1, 1]) < self.config.goal_tolerance_m)
 
-    def command(self, pose: Pose2D, dt: float, turn_side: float = 0.0) -> tuple[float, float]:
+    def command(self, pose: Pose2D, dt: float, turn_side: float = 0.0,
+                believed: Pose2D | None = None) -> tuple[float, float]:
         """The clean command for this pose: what a careful operator would do now. `turn_side` (+1 left, -1 right) is
-        the planner's word when it tells the robot to turn round: an operator turns the way the button says."""
-        self._advance(pose)
-        wanted_v, wanted_w = self._clear_of_walls(pose, *self._pursuit(pose, turn_side))
+        the planner's word when it tells the robot to turn round: an operator turns the way the button says.
+        `believed` (default: the true pose) is where the route is followed from, as an operator steering by an LPE
+        drawn at that estimate; walls are avoided at the true pose either way."""
+        self._advance(believed or pose)
+        wanted_v, wanted_w = self._clear_of_walls(pose, *self._pursuit(pose, turn_side, believed))
         return self._smooth(wanted_v, wanted_w, dt)
 
     def _advance(self, pose: Pose2D, window_m: float = 4.0) -> None:
@@ -130,16 +133,18 @@ class ExpertDriver:
         s = float(np.clip(s, 0.0, self._s[-1]))
         return np.array([np.interp(s, self._s, self.route[:, 0]), np.interp(s, self._s, self.route[:, 1])])
 
-    def _pursuit(self, pose: Pose2D, turn_side: float = 0.0) -> tuple[float, float]:
-        """Pure pursuit steering and a speed limited by turns ahead, clearance and the goal; far off the route's
-        direction, a turn on the spot at full rate (pure pursuit's sin(alpha) would barely turn a robot facing away)."""
+    def _pursuit(self, pose: Pose2D, turn_side: float = 0.0, believed: Pose2D | None = None) -> tuple[float, float]:
+        """Pure pursuit steering (from `believed`, default the true pose) and a speed limited by turns ahead,
+        clearance (at the true pose) and the goal; far off the route's direction, a turn on the spot at full rate
+        (pure pursuit's sin(alpha) would barely turn a robot facing away)."""
         cfg = self.config
+        followed = believed or pose
         speed = abs(self._command[0])
         lookahead = float(np.clip(cfg.lookahead_min_m + cfg.lookahead_gain_s * speed,
                                   cfg.lookahead_min_m, cfg.lookahead_max_m))
         target = self._point_at(self.progress_m + lookahead)
-        alpha = wrap_angle(math.atan2(target[1] - pose.y, target[0] - pose.x) - pose.yaw)
-        if self.done(pose):
+        alpha = wrap_angle(math.atan2(target[1] - followed.y, target[0] - followed.x) - followed.yaw)
+        if self.done(followed):
             return 0.0, 0.0
         if abs(alpha) > cfg.turn_in_place_rad:
             self._spin_side = turn_side or self._spin_side or math.copysign(1.0, alpha)

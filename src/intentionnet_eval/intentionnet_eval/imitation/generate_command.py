@@ -103,7 +103,7 @@ def generate(sources, episodes: int, out_dir: Path, config: dict[str, Any], seed
     results = sorted(run_jobs(jobs, workers, 'generate', progress, keep_going=True), key=lambda r: r['index'])
     summary, manifest = summarise_run(results)
     summary.update(worlds=sorted({r['world'] for r in results}), dart_scale=dart_scale, seed=seed,
-                   localisation=localisation)
+                   localisation=localisation, expert_follows=config['episode']['expert_follows'])
     write_json(out_dir / 'generate.json', {'summary': summary, **manifest})
     return summary
 

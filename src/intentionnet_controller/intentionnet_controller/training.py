@@ -250,12 +250,14 @@ class Trainer:
             self.global_step += 1
         return float(np.mean(losses))
 
-    def validate(self) -> dict[str, float]:
-        """The policy's loss and mean absolute errors (m/s, rad/s) on held-out windows, dropout off, no truncation."""
+    def validate(self, segments: list[Segment] | None = None) -> dict[str, float]:
+        """The policy's loss and mean absolute errors (m/s, rad/s) on held-out windows (or these segments), dropout
+        off, no truncation."""
         self.policy.eval()
         sums = torch.zeros(4, dtype=torch.float64)  # squared error, |dv|, |dw|, count
         with torch.no_grad():
-            for length, windows in validation_windows(self.val_segments, self.train_cfg['sequence_length'],
+            for length, windows in validation_windows(self.val_segments if segments is None else segments,
+                                                      self.train_cfg['sequence_length'],
                                                       self.train_cfg['k1']).items():
                 for batch in self.loader(windows[self.dist.rank::self.dist.world], length):
                     images, intention, target = self.prepare(batch, augment=False)
@@ -484,13 +486,13 @@ def validate_checkpoint(checkpoint: str | Path, data_dir: str | Path, device: st
                        'training': {**payload.get('training_config', {}), 'val_fraction': 0.0}})
     dataset = open_dataset(data_dir)
     trainer = Trainer(cfg, dataset, Path(data_dir), Distributed(), torch.device(device or 'cpu'), progress=False)
-    trainer.val_segments = trainer.train_segments   # every frame is scored
-    trainer._load_weights(Path(checkpoint), payload)
-    scores = trainer.validate()
+    trainer.start_from_weights(Path(checkpoint), payload)
+    every_frame = trainer.train_segments   # val_fraction 0: the whole dataset
+    scores = trainer.validate(every_frame)
     if not scores:
         raise DatasetError(f'{data_dir}: no window of {cfg["training"]["k1"]} frames to score')
     return {'checkpoint': str(checkpoint), 'data': str(data_dir),
-            'frames': sum(s.stop - s.start for s in trainer.val_segments), **scores}
+            'frames': sum(s.stop - s.start for s in every_frame), **scores}
 
 
 def _check_continuation_setting(name: str, value: float | None, expected: str, config_key: str, continuing: bool,

@@ -70,7 +70,7 @@ DEFAULTS: dict[str, Any] = {
 
 
 LOCALISATIONS = ('truth', 'odometry')
-LOCALISED_POSES = ('truth', 'estimate')   # episode.expert_follows
+EXPERT_FOLLOWS = ('truth', 'estimate')   # episode.expert_follows: the pose the expert follows the route from
 FREE_FORM = {'planner': 'PlannerConfig overrides, checked by the planner',
              'controller': 'the controller training config, checked by intentionnet train'}
 
@@ -90,7 +90,7 @@ def load_imitation_config(path: str | Path | None) -> dict[str, Any]:
         localisation = merged[section]['localisation']
         if localisation not in LOCALISATIONS:
             raise ConfigError(f'{path}: "{section}.localisation" must be truth or odometry, got {localisation!r}')
-    if merged['episode']['expert_follows'] not in LOCALISED_POSES:
+    if merged['episode']['expert_follows'] not in EXPERT_FOLLOWS:
         raise ConfigError(f'{path}: "episode.expert_follows" must be truth or estimate, '
                           f'got {merged["episode"]["expert_follows"]!r}')
     shares = merged['dagger']['expert_share']

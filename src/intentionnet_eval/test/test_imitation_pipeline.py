@@ -239,25 +239,26 @@ def test_a_checkpoint_is_compared_with_an_earlier_report_of_the_same_routes_only
     from intentionnet_eval.imitation.evaluate_command import (
         compare_checkpoints,
         earlier_controller,
+        evaluation_settings,
         put_first,
         settings_digest,
     )
 
     earlier, _ = expert_and_pid
     (tmp_path / 'earlier.json').write_text(json.dumps(earlier))
-    digest = settings_digest(parse_world_spec('corridors:1@11'), 1, 5, 'odometry', config[1])
-    assert digest == earlier['settings_sha256']
-    label, row, episodes = earlier_controller(f'{tmp_path / "earlier.json"}:expert', digest)
+    settings = evaluation_settings(parse_world_spec('corridors:1@11'), 1, 5, 'odometry', config[1])
+    assert settings_digest(settings) == earlier['settings_sha256'] and settings == earlier['settings']
+    label, row, episodes = earlier_controller(f'{tmp_path / "earlier.json"}:expert', settings)
     assert label == 'expert (earlier.json)' and episodes == earlier['episodes']['expert']
     now = {'controllers': {'pid': earlier['controllers']['pid']}, 'episodes': {'pid': earlier['episodes']['pid']}}
     put_first(now, label, row, episodes)
     assert list(now['controllers']) == [label, 'pid']
     assert compare_checkpoints(now, [label, 'pid'])[f'pid - {label}']['routes'] == 1
-    other_seed = settings_digest(parse_world_spec('corridors:1@11'), 1, 6, 'odometry', config[1])
-    with pytest.raises(ConfigError, match='drove other worlds, routes or settings than this run'):
+    other_seed = evaluation_settings(parse_world_spec('corridors:1@11'), 1, 6, 'odometry', config[1])
+    with pytest.raises(ConfigError, match='drove other worlds, routes or settings than this run: seed: 5 there, 6'):
         earlier_controller(str(tmp_path / 'earlier.json'), other_seed)
     with pytest.raises(ConfigError, match=r'no controller "dwa" in .* \(it holds: expert, pid\)'):
-        earlier_controller(f'{tmp_path / "earlier.json"}:dwa', digest)
+        earlier_controller(f'{tmp_path / "earlier.json"}:dwa', settings)
     command = [sys.executable, '-m', 'intentionnet_bringup.cli', 'evaluate-policy', '--config', str(config[0]),
                '--worlds', 'corridors:1@11', '--episodes-per-world', '1', '--localisation', 'odometry', '--no-expert',
                '--baseline', 'pid', '--baselines-config', str(Path(__file__).resolve().parents[3] / 'config' /
@@ -271,7 +272,7 @@ def test_a_checkpoint_is_compared_with_an_earlier_report_of_the_same_routes_only
 
 
 def test_several_seeds_pool_the_routes_each_seed_alone_would_drive(expert_and_pid, config):
-    from intentionnet_eval.imitation.evaluate_command import evaluate, settings_digest
+    from intentionnet_eval.imitation.evaluate_command import evaluate, evaluation_settings, settings_digest
 
     alone, _ = expert_and_pid   # seed 5
     worlds = parse_world_spec('corridors:1@11')
@@ -283,8 +284,8 @@ def test_several_seeds_pool_the_routes_each_seed_alone_would_drive(expert_and_pi
     assert same == {key: alone['episodes']['expert'][0][key] for key in same}
     assert episodes[0]['route_length_m'] != episodes[1]['route_length_m']   # seed 6 draws another route
     assert pooled['seed'] == [6, 5] and pooled['controllers']['expert']['episodes'] == 2
-    assert settings_digest(worlds, 1, (5,), 'odometry', config[1]) == alone['settings_sha256']
-    assert settings_digest(worlds, 1, (5, 6), 'odometry', config[1]) != pooled['settings_sha256']
+    assert settings_digest(evaluation_settings(worlds, 1, (5,), 'odometry', config[1])) == alone['settings_sha256']
+    assert settings_digest(evaluation_settings(worlds, 1, (5, 6), 'odometry', config[1])) != pooled['settings_sha256']
 
 
 def test_evaluate_policy_refuses_a_seed_named_twice(config):

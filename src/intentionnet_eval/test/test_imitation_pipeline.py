@@ -272,7 +272,7 @@ def test_a_checkpoint_is_compared_with_an_earlier_report_of_the_same_routes_only
 
 
 def test_several_seeds_pool_the_routes_each_seed_alone_would_drive(expert_and_pid, config):
-    from intentionnet_eval.imitation.evaluate_command import evaluate, evaluation_settings, settings_digest
+    from intentionnet_eval.imitation.evaluate_command import evaluate, evaluation_settings, settings_digest, table
 
     alone, _ = expert_and_pid   # seed 5
     worlds = parse_world_spec('corridors:1@11')
@@ -284,6 +284,8 @@ def test_several_seeds_pool_the_routes_each_seed_alone_would_drive(expert_and_pi
     assert same == {key: alone['episodes']['expert'][0][key] for key in same}
     assert episodes[0]['route_length_m'] != episodes[1]['route_length_m']   # seed 6 draws another route
     assert pooled['seed'] == [6, 5] and pooled['controllers']['expert']['episodes'] == 2
+    assert table(pooled).startswith('1 worlds x 1 routes x 2 seeds (2 routes), intentions from odometry')
+    assert table(alone).startswith('1 worlds x 1 routes, intentions')
     assert settings_digest(evaluation_settings(worlds, 1, (5,), 'odometry', config[1])) == alone['settings_sha256']
     assert settings_digest(evaluation_settings(worlds, 1, (5, 6), 'odometry', config[1])) != pooled['settings_sha256']
 

@@ -303,7 +303,10 @@ def intervention_breakdown(events: list[dict[str, Any]]) -> dict[str, dict[str, 
 
 def table(report: dict[str, Any]) -> str:
     """A plain-text table, one row per controller."""
-    lines = [f'{len(report["worlds"])} worlds x {report["episodes_per_world"]} routes, intentions from '
+    seeds = route_seeds(report['seed'])
+    routes = len(report['worlds']) * report['episodes_per_world']
+    pooled = f' x {len(seeds)} seeds ({routes * len(seeds)} routes)' if len(seeds) > 1 else ''
+    lines = [f'{len(report["worlds"])} worlds x {report["episodes_per_world"]} routes{pooled}, intentions from '
              f'{report["localisation"]}; [95 % intervals]',
              f'{"controller":<24}{"success":>16}{"interv/100m":>20}{"collisions":>12}{"jerk":>8}{"m/s":>7}'
              f'{"km":>7}']

@@ -242,6 +242,7 @@ def test_a_checkpoint_is_compared_with_an_earlier_report_of_the_same_routes_only
         evaluation_settings,
         put_first,
         settings_digest,
+        table,
     )
 
     earlier, _ = expert_and_pid
@@ -254,6 +255,8 @@ def test_a_checkpoint_is_compared_with_an_earlier_report_of_the_same_routes_only
     put_first(now, label, row, episodes)
     assert list(now['controllers']) == [label, 'pid']
     assert compare_checkpoints(now, [label, 'pid'])[f'pid - {label}']['routes'] == 1
+    long_label = 'expert (an_earlier_report_with_a_long_name.json)'   # the table names it in full
+    assert f'\n{long_label} ' in table({**earlier, 'controllers': {long_label: row}, 'comparisons': {}})
     other_seed = evaluation_settings(parse_world_spec('corridors:1@11'), 1, 6, 'odometry', config[1])
     with pytest.raises(ConfigError, match='drove other worlds, routes or settings than this run: seed: 5 there, 6'):
         earlier_controller(str(tmp_path / 'earlier.json'), other_seed)

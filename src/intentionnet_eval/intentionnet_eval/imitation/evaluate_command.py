@@ -302,17 +302,18 @@ def intervention_breakdown(events: list[dict[str, Any]]) -> dict[str, dict[str, 
 
 
 def table(report: dict[str, Any]) -> str:
-    """A plain-text table, one row per controller."""
+    """A plain-text table, one row per controller, names in full (an earlier report's carries its file name)."""
     seeds = route_seeds(report['seed'])
+    width = max(24, 1 + max(map(len, report['controllers']), default=0))
     routes = len(report['worlds']) * report['episodes_per_world']
     pooled = f' x {len(seeds)} seeds ({routes * len(seeds)} routes)' if len(seeds) > 1 else ''
     lines = [f'{len(report["worlds"])} worlds x {report["episodes_per_world"]} routes{pooled}, intentions from '
              f'{report["localisation"]}; [95 % intervals]',
-             f'{"controller":<24}{"success":>16}{"interv/100m":>20}{"collisions":>12}{"jerk":>8}{"m/s":>7}'
+             f'{"controller":<{width}}{"success":>16}{"interv/100m":>20}{"collisions":>12}{"jerk":>8}{"m/s":>7}'
              f'{"km":>7}']
     for name, row in report['controllers'].items():
         success, rate = with_intervals(row)
-        lines.append(f'{name[:23]:<24}{success:>16}{rate:>20}{row["collisions"]:>12d}{row["mean_jerk"]:>8.2f}'
+        lines.append(f'{name:<{width}}{success:>16}{rate:>20}{row["collisions"]:>12d}{row["mean_jerk"]:>8.2f}'
                      f'{row["mean_speed_mps"]:>7.2f}{row["route_km"]:>7.2f}')
     for pair, change in report.get('comparisons', {}).items():
         low, high = change['success_points_ci95']
@@ -324,7 +325,7 @@ def table(report: dict[str, Any]) -> str:
         if row.get('interventions'):
             causes = ', '.join(f'{k} {v}' for k, v in row['interventions_by_cause'].items())
             words = ', '.join(f'{k} {v}' for k, v in row['interventions_by_word'].items())
-            lines.append(f'{name[:23]}: interventions by cause: {causes}; by word: {words}')
+            lines.append(f'{name}: interventions by cause: {causes}; by word: {words}')
     return '\n'.join(lines)
 
 

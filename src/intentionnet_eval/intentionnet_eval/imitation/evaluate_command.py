@@ -303,7 +303,7 @@ def intervention_breakdown(events: list[dict[str, Any]]) -> dict[str, dict[str, 
 
 def table(report: dict[str, Any]) -> str:
     """A plain-text table, one row per controller, names in full (an earlier report's carries its file name)."""
-    seeds = route_seeds(report['seed'])
+    seeds = route_seeds(report.get('seed', ()))   # a report may name no seed (a hand-made one, as in the tests)
     width = max(24, 1 + max(map(len, report['controllers']), default=0))
     routes = len(report['worlds']) * report['episodes_per_world']
     pooled = f' x {len(seeds)} seeds ({routes * len(seeds)} routes)' if len(seeds) > 1 else ''

@@ -239,11 +239,10 @@ def test_a_checkpoint_is_compared_with_an_earlier_report_of_the_same_routes_only
     from intentionnet_eval.imitation.evaluate_command import (
         compare_checkpoints,
         earlier_controller,
-        evaluation_settings,
         put_first,
-        settings_digest,
         table,
     )
+    from intentionnet_eval.imitation.report_settings import evaluation_settings, settings_digest
 
     earlier, _ = expert_and_pid
     (tmp_path / 'earlier.json').write_text(json.dumps(earlier))
@@ -275,7 +274,8 @@ def test_a_checkpoint_is_compared_with_an_earlier_report_of_the_same_routes_only
 
 
 def test_several_seeds_pool_the_routes_each_seed_alone_would_drive(expert_and_pid, config):
-    from intentionnet_eval.imitation.evaluate_command import evaluate, evaluation_settings, settings_digest, table
+    from intentionnet_eval.imitation.evaluate_command import evaluate, table
+    from intentionnet_eval.imitation.report_settings import evaluation_settings, settings_digest
 
     alone, _ = expert_and_pid   # seed 5
     worlds = parse_world_spec('corridors:1@11')

@@ -6,7 +6,7 @@ import pytest
 
 from intentionnet_common.config import ConfigError
 from intentionnet_eval.imitation.config import DEFAULTS
-from intentionnet_eval.imitation.evaluate_command import check_same_settings, evaluation_settings, settings_digest
+from intentionnet_eval.imitation.report_settings import check_same_settings, evaluation_settings, settings_digest
 from intentionnet_eval.imitation.worlds import parse_world_spec
 
 

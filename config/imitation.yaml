@@ -27,7 +27,9 @@ generate:
 evaluate:
   worlds: heldout
   episodes_per_world: 1
-  localisation: odometry     # intentions from drifting odometry anchored at the start, as on the robot
+  localisation: odometry     # intentions from drifting odometry anchored at the start, as on the robot; scan: the
+                             # same odometry re-anchored 10 times a second by matching the 2D scan on the map's walls
+                             # (section scan_matching, defaults in intentionnet_localiser/scan_matcher.py)
   seed: 7
 dagger:
   worlds: train:40@5000      # DAgger drives its own training worlds, never the held-out set

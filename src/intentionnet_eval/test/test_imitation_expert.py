@@ -214,3 +214,17 @@ def test_an_expert_following_the_drifting_estimate_completes_a_training_route(tm
     path.write_text('episode: {expert_follows: odometry}\n')
     with pytest.raises(ConfigError, match=r'episode\.expert_follows'):
         load_imitation_config(path)
+
+
+def test_scan_matching_keeps_the_estimate_on_the_true_pose_where_odometry_drifts():
+    # The expert drives on the truth, so both runs drive the same course on the same odometry errors: only what
+    # the robot believes differs.
+    config = load_imitation_config(None)
+    drift = {}
+    for localisation in ('odometry', 'scan'):
+        result = run_job(Job(index=0, source=parse_world_spec('offices:1@4')[0], route_kind='train', seed=3,
+                             config=config, dart_scale=0.0, localisation=localisation))
+        assert result['success'], result
+        drift[localisation] = result['final_drift_m']
+    assert drift['scan'] < 0.1 and drift['scan'] < 0.5 * drift['odometry'], drift
+

@@ -146,7 +146,7 @@ def test_generate_and_dagger_record_with_the_localisation_asked_for_and_check_it
     assert [job.localisation for job in jobs] == ['odometry'] * 2 and summary['localisation'] == 'odometry'
     bad = tmp_path / 'bad.yaml'
     bad.write_text('dagger: {localisation: gps}\n')
-    with pytest.raises(ConfigError, match=r'"dagger\.localisation" must be truth or odometry'):
+    with pytest.raises(ConfigError, match=r'"dagger\.localisation" must be one of truth, odometry, scan'):
         load_imitation_config(bad)
 
 

@@ -10,6 +10,7 @@ from typing import Any
 from intentionnet_common.config import ConfigError, load_yaml, merge_config
 from intentionnet_eval.imitation.expert import DartConfig, ExpertConfig
 from intentionnet_eval.intervention import InterventionPolicy
+from intentionnet_localiser.scan_matcher import ScanMatchConfig
 
 _RULE = InterventionPolicy()
 
@@ -35,6 +36,7 @@ EPISODE_DEFAULTS: dict[str, Any] = {
     'record_lpe': False,
     'lpe_size_px': 64,
     'lpe_width_m': 20.0,
+    'scan_match_period_s': 0.1,         # localisation scan: the scan is matched on the map this often
     'expert_follows': 'truth',          # truth | estimate: the pose the expert follows the route from (walls are
                                         # always avoided at the truth); estimate: the believed pose the tracker and
                                         # LPE are drawn at, so its labels follow the route the LPE image shows
@@ -45,6 +47,7 @@ DEFAULTS: dict[str, Any] = {
     'episode': EPISODE_DEFAULTS,
     'expert': asdict(ExpertConfig()),
     'dart': asdict(DartConfig()),
+    'scan_matching': asdict(ScanMatchConfig()),     # localisation scan: odometry corrected on the map's walls
     'planner': {},                                  # PlannerConfig overrides (intentions, tracking)
     'routes': {
         'min_clearance_m': 0.5,                     # routes keep to cells this far from walls ...
@@ -69,7 +72,7 @@ DEFAULTS: dict[str, Any] = {
 }
 
 
-LOCALISATIONS = ('truth', 'odometry')
+LOCALISATIONS = ('truth', 'odometry', 'scan')   # scan: odometry re-anchored by matching the scan on the map
 EXPERT_FOLLOWS = ('truth', 'estimate')   # episode.expert_follows: the pose the expert follows the route from
 FREE_FORM = {'planner': 'PlannerConfig overrides, checked by the planner',
              'controller': 'the controller training config, checked by intentionnet train'}
@@ -89,7 +92,8 @@ def load_imitation_config(path: str | Path | None) -> dict[str, Any]:
     for section in ('generate', 'evaluate', 'dagger'):
         localisation = merged[section]['localisation']
         if localisation not in LOCALISATIONS:
-            raise ConfigError(f'{path}: "{section}.localisation" must be truth or odometry, got {localisation!r}')
+            raise ConfigError(f'{path}: "{section}.localisation" must be one of {", ".join(LOCALISATIONS)}, '
+                              f'got {localisation!r}')
     if merged['episode']['expert_follows'] not in EXPERT_FOLLOWS:
         raise ConfigError(f'{path}: "episode.expert_follows" must be truth or estimate, '
                           f'got {merged["episode"]["expert_follows"]!r}')

@@ -19,6 +19,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from intentionnet_eval.imitation.config import LOCALISATIONS
 from intentionnet_eval.imitation.generate_command import add_common_arguments, load_config, write_json
 
 if TYPE_CHECKING:
@@ -54,10 +55,11 @@ def register(subparsers) -> None:
                         help='worlds for closed-loop success, on which rounds are compared (default: config, '
                              'validation; the held-out set is for reporting with evaluate-policy)')
     parser.add_argument('--eval-episodes-per-world', type=int, default=None, help='default from the config')
-    parser.add_argument('--localisation', choices=('truth', 'odometry'), default=None,
+    parser.add_argument('--localisation', choices=LOCALISATIONS, default=None,
                         help='what the collecting episodes\' intention tracker (and LPE image) is fed: the true pose, '
-                             'as an operator pressing buttons, or drifting odometry, as the robot on its own sees its '
-                             'LPE (default: the config\'s dagger.localisation, truth); the expert drives on the truth')
+                             'as an operator pressing buttons; drifting odometry, as the robot on its own sees its '
+                             'LPE; or odometry corrected by matching the scan on the map (scan) (default: the '
+                             'config\'s dagger.localisation, truth); the expert drives on the truth')
     parser.add_argument('--epochs', type=int, default=None,
                         help='training epochs of round 0 (default: the controller config)')
     parser.add_argument('--epochs-per-round', type=int, default=None,

@@ -25,6 +25,7 @@ from intentionnet_eval.imitation.routes import RoutePlan, RouteSampler
 from intentionnet_eval.imitation.worlds import World
 from intentionnet_eval.intervention import InterventionPolicy, reached
 from intentionnet_eval.suites.drivers import BaselineDriver, Observation, scan_of
+from intentionnet_localiser.scan_matcher import ScanMatchConfig, WallDistanceField, match_scan, scan_points
 
 if TYPE_CHECKING:
     from intentionnet_planner.intentions.tracker import TrackerState
@@ -46,7 +47,9 @@ class EpisodeSettings:
     dart_scale: float = 1.0            # expert driver: DART noise on the executed command (0: none)
     expert_share: float = 0.0          # mixture: share of time the expert's own command is executed
     expert_block_s: float = 2.0        # mixture: the executor is redrawn every this many seconds
-    localisation: str = 'truth'        # truth | odometry: what the intention tracker is fed
+    localisation: str = 'truth'        # truth | odometry | scan: what the tracker and LPE are fed (scan: odometry
+                                       # corrected by matching the scan on the map)
+    scan_match_period_s: float = 0.1   # scan: how often the scan is matched (simulated time)
     min_speed_mps: float = 0.25        # time limit = length / min_speed + slack
     time_slack_s: float = 30.0
     stop_hold_s: float = 1.5           # recorded standing still with `stop` at the goal
@@ -65,16 +68,18 @@ class EpisodeSettings:
     intervention: InterventionPolicy = field(default_factory=InterventionPolicy)   # stuck, and lost as the demo's
     expert: ExpertConfig = field(default_factory=ExpertConfig)                     # operator (episode section)
     dart: DartConfig = field(default_factory=DartConfig)
+    scan_matching: ScanMatchConfig = field(default_factory=ScanMatchConfig)
 
     @classmethod
     def from_config(cls, episode: dict[str, Any], expert: dict[str, Any], dart: dict[str, Any],
-                    **overrides: Any) -> EpisodeSettings:
+                    scan_matching: dict[str, Any] | None = None, **overrides: Any) -> EpisodeSettings:
         """From the checked config sections, with per-call overrides (driver, shares); the section's intervention
         keys (stuck_time_s, lost_*) make the intervention rule."""
         values = {**episode, **overrides}
         rule = InterventionPolicy.from_mapping(values)
         return cls(**{k: v for k, v in values.items() if k not in _INTERVENTION_KEYS}, intervention=rule,
-                   expert=ExpertConfig(**expert), dart=DartConfig(**dart))
+                   expert=ExpertConfig(**expert), dart=DartConfig(**dart),
+                   scan_matching=ScanMatchConfig(**(scan_matching or {})))
 
 
 @dataclass
@@ -172,6 +177,32 @@ class _OdometryLocaliser:
         """Where the robot believes it is."""
         return self._anchor_pose.compose(self._anchor_odom.between(self._sim.odometry()[0]))
 
+    def update(self) -> None:
+        """Dead reckoning has nothing to correct with."""
+
+
+class _ScanMatchedLocaliser(_OdometryLocaliser):
+    """Drifting odometry re-anchored wherever the scan, matched on the map's walls, says the robot is."""
+
+    def __init__(self, sim, pose: Pose2D, field: WallDistanceField, config: ScanMatchConfig, period_s: float):
+        super().__init__(sim, pose)
+        self._field, self._config, self._period_s = field, config, period_s
+        self._next_match = -math.inf
+        self.matches = self.refused = 0
+
+    def update(self) -> None:
+        """Match the scan when one is due; an accepted match becomes the new anchor."""
+        if self._sim.time < self._next_match:
+            return
+        self._next_match = self._sim.time + self._period_s
+        angles, ranges = scan_of(self._sim)
+        match = match_scan(self._field, self.estimate(), scan_points(angles, ranges, self._config), self._config)
+        if match.accepted:
+            self.anchor(match.pose)
+            self.matches += 1
+        else:
+            self.refused += 1
+
 
 class Episode:
     """Runs one route on one simulated world; reusable simulator and route sampler per world."""
@@ -209,7 +240,7 @@ class Episode:
         start = Pose2D(float(route.polyline[0, 0]), float(route.polyline[0, 1]), _heading(route.polyline, 0))
         start = self._free_pose(layer, start)   # a narrow floor-plan corridor may not fit the body along the route
         self.sim.reset(layer, start)
-        localiser = _OdometryLocaliser(self.sim, start) if s.localisation == 'odometry' else None
+        localiser = self._localiser(start)
         if policy is not None:
             policy.reset()
         controller = policy if policy is None or _is_baseline(policy) else ControllerCore(
@@ -224,6 +255,8 @@ class Episode:
         wall_start = time.monotonic()
         while self.sim.time < limit_s:
             _, pose, _ = self.sim.ground_truth()
+            if localiser:
+                localiser.update()
             estimate = localiser.estimate() if localiser else pose
             state = tracker.update(layer, estimate.x, estimate.y, estimate.yaw)
             course.update(np.array([estimate.x, estimate.y]))
@@ -339,6 +372,16 @@ class Episode:
             return command.linear, command.angular
         scan = scan_of(self.sim) if 'scan' in controller.needs else None
         return controller.act(Observation(self.sim.time, dt, self.world.name, estimate, word, following, scan=scan))
+
+    def _localiser(self, start: Pose2D) -> _OdometryLocaliser | None:
+        """What the robot believes it is at (None: it is fed the true pose)."""
+        s = self.settings
+        if s.localisation == 'odometry':
+            return _OdometryLocaliser(self.sim, start)
+        if s.localisation == 'scan':
+            return _ScanMatchedLocaliser(self.sim, start, self.world.wall_field, s.scan_matching,
+                                         s.scan_match_period_s)
+        return None
 
     def _free_pose(self, layer: str, pose: Pose2D) -> Pose2D:
         """A start or intervention pose on the route, turned or moved until the body fits (tight doors, furniture)."""

@@ -9,7 +9,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from intentionnet_eval.imitation.config import default_config_path
+from intentionnet_eval.imitation.config import LOCALISATIONS, default_config_path
 from intentionnet_eval.imitation.generate_command import add_common_arguments, load_config, write_json
 from intentionnet_eval.imitation.report_settings import (
     check_same_settings,
@@ -47,8 +47,10 @@ def register(subparsers) -> None:
     parser.add_argument('--no-expert', action='store_true', help='do not run the expert on the same routes')
     parser.add_argument('--worlds', default=None, help='world spec (default from the config: heldout)')
     parser.add_argument('--episodes-per-world', type=int, default=None, help='routes per world (default: config)')
-    parser.add_argument('--localisation', choices=('truth', 'odometry'), default=None,
-                        help='what the intention tracker is fed (default from the config: odometry)')
+    parser.add_argument('--localisation', choices=LOCALISATIONS, default=None,
+                        help='what the intention tracker and LPE are fed: the true pose, drifting odometry, or '
+                             'odometry re-anchored by matching the scan on the map (scan) (default from the config: '
+                             'odometry)')
     parser.add_argument('--out', type=Path, default=None,
                         help='write the report as JSON here, a PNG beside it and, if there were any, '
                              'REPORT_interventions.png: close-ups of the interventions (map, approach, route)')

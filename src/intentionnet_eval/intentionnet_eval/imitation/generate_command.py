@@ -8,6 +8,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from intentionnet_eval.imitation.config import LOCALISATIONS
+
 
 def register(subparsers) -> None:
     """Add the `generate` subcommand."""
@@ -29,10 +31,11 @@ def register(subparsers) -> None:
                         help='scale of the DART noise on executed commands (0: none; default from the config)')
     parser.add_argument('--routes', choices=('train', 'eval'), default='train',
                         help='route lengths from the config section routes.train (default) or routes.eval')
-    parser.add_argument('--localisation', choices=('truth', 'odometry'), default=None,
+    parser.add_argument('--localisation', choices=LOCALISATIONS, default=None,
                         help='what the recorded intention tracker and LPE image are fed: the true pose (an '
-                             'operator pressing buttons) or drifting odometry (the robot on its own); the expert '
-                             'drives on the truth either way (default: the config\'s generate.localisation, truth)')
+                             'operator pressing buttons), drifting odometry (the robot on its own) or odometry '
+                             'corrected by matching the scan on the map (scan); the expert drives on the truth either '
+                             'way (default: the config\'s generate.localisation, truth)')
     parser.set_defaults(func=run)
 
 

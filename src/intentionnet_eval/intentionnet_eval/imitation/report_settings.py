@@ -11,7 +11,8 @@ from typing import Any
 from intentionnet_common.config import ConfigError
 from intentionnet_eval.imitation.config import DEFAULTS
 
-PAIRED_SECTIONS = ('sim', 'episode', 'expert', 'dart', 'planner', 'routes')   # config sections that change an episode
+# the config sections that change an episode
+PAIRED_SECTIONS = ('sim', 'episode', 'expert', 'dart', 'scan_matching', 'planner', 'routes')
 
 
 def route_seeds(seed: int | list[int] | tuple[int, ...]) -> tuple[int, ...]:

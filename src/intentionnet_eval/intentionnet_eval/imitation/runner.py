@@ -121,7 +121,8 @@ def _run_episode(job: Job) -> dict[str, Any]:
     bounds = route_settings(job)
     route = sampler.sample(rng, bounds['min_length_m'], bounds['max_length_m'], bounds['min_turns'])
     cfg = job.config
-    settings = EpisodeSettings.from_config(cfg['episode'], cfg['expert'], cfg['dart'], driver=job.driver,
+    settings = EpisodeSettings.from_config(cfg['episode'], cfg['expert'], cfg['dart'], cfg['scan_matching'],
+                                           driver=job.driver,
                                            dart_scale=job.dart_scale, expert_share=job.expert_share,
                                            localisation=job.localisation)
     planner = PlannerConfig.from_mapping(cfg['planner'], 'planner')

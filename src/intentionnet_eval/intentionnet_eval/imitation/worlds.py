@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import cv2
@@ -480,6 +481,13 @@ class World:
     def name(self) -> str:
         """The world's id (also its simulator layer name)."""
         return self.source.name
+
+    @cached_property
+    def wall_field(self):
+        """The walls of `grid` as the distance field the scan matcher lays scans on (built on first use)."""
+        from intentionnet_localiser.scan_matcher import WallDistanceField
+
+        return WallDistanceField(self.grid)
 
 
 def load_world(source: WorldSource, robot_radius: float = 0.35) -> World:

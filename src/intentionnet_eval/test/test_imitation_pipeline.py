@@ -261,6 +261,9 @@ def test_a_checkpoint_is_compared_with_an_earlier_report_of_the_same_routes_only
         earlier_controller(str(tmp_path / 'earlier.json'), other_seed)
     with pytest.raises(ConfigError, match=r'no controller "dwa" in .* \(it holds: expert, pid\)'):
         earlier_controller(f'{tmp_path / "earlier.json"}:dwa', settings)
+    before = {**earlier, 'settings': {k: v for k, v in earlier['settings'].items() if k != 'scan_matching'}}
+    before['settings_sha256'] = settings_digest(before['settings'])      # written before scan matching existed
+    (tmp_path / 'earlier.json').write_text(json.dumps(before))
     command = [sys.executable, '-m', 'intentionnet_bringup.cli', 'evaluate-policy', '--config', str(config[0]),
                '--worlds', 'corridors:1@11', '--episodes-per-world', '1', '--localisation', 'odometry', '--no-expert',
                '--baseline', 'pid', '--baselines-config', str(Path(__file__).resolve().parents[3] / 'config' /
@@ -269,6 +272,7 @@ def test_a_checkpoint_is_compared_with_an_earlier_report_of_the_same_routes_only
     result = subprocess.run([*command, '--seed', '5'], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr[-2000:]
     assert list(json.loads(result.stdout)) == ['expert (earlier.json)', 'pid']
+    assert 'settings added since the report, taken at their defaults: scan_matching = {' in result.stderr
     result = subprocess.run([*command, '--seed', '6'], capture_output=True, text=True)
     assert result.returncode == 2 and 'drove other worlds, routes or settings' in result.stderr
 

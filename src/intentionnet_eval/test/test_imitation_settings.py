@@ -25,11 +25,12 @@ def test_settings_are_stored_as_json_reads_them_back(settings):
     assert isinstance(settings['episode']['lpe_size_px'], int)
 
 
-def test_a_report_from_before_a_new_key_pairs_when_the_key_is_at_its_default(settings, capsys):
+def test_a_report_from_before_a_new_key_pairs_when_the_key_is_at_its_default(settings):
     earlier = copy.deepcopy(settings)
     del earlier['episode']['expert_follows']
-    check_same_settings('old.json', report_of(earlier), settings)
-    assert 'taken at their defaults: episode.expert_follows = "truth"' in capsys.readouterr().err
+    del earlier['scan_matching']
+    added = check_same_settings('old.json', report_of(earlier), settings)
+    assert added[0] == 'episode.expert_follows = "truth"' and added[1].startswith('scan_matching = {')
 
 
 def test_a_new_key_away_from_its_default_is_refused_by_name(settings):

@@ -180,7 +180,10 @@ def earlier_controller(spec: str, settings: dict[str, Any]) -> tuple[str, dict[s
         earlier = json.loads(path.read_text())
     except (OSError, ValueError) as exc:
         raise ConfigError(f'--against {spec}: cannot read the report ({exc})') from exc
-    check_same_settings(spec, earlier, settings)
+    added = check_same_settings(spec, earlier, settings)
+    if added:
+        print(f'evaluate-policy: --against {spec}: settings added since the report, taken at their defaults: '
+              f'{", ".join(added)}', file=sys.stderr)
     name = name or next((n for n in earlier['controllers'] if n not in (EXPERT, *BASELINES)), '')
     if name not in earlier['controllers']:
         raise ConfigError(f'--against {spec}: no controller "{name}" in {path} '

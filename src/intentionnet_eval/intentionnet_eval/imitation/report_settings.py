@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import sys
 from typing import Any
 
 from intentionnet_common.config import ConfigError
@@ -72,11 +71,12 @@ def setting_differences(earlier: dict[str, Any], now: dict[str, Any], defaults: 
     return differences, added
 
 
-def check_same_settings(spec: str, earlier: dict[str, Any], settings: dict[str, Any]) -> None:
-    """Refuse a report that drove other routes or rules, naming the settings that differ where it stored them."""
+def check_same_settings(spec: str, earlier: dict[str, Any], settings: dict[str, Any]) -> list[str]:
+    """Refuse a report that drove other routes or rules, naming the settings that differ where it stored them;
+    returns the settings added since it was written, taken at their defaults."""
     digest = settings_digest(settings)
     if earlier.get('settings_sha256') == digest:
-        return
+        return []
     if 'settings' not in earlier:   # reports before the twenty-fifth session stored only the digest
         raise ConfigError(f'--against {spec}: the report drove other worlds, routes or settings than this run '
                           f'(settings_sha256 {earlier.get("settings_sha256")} against {digest}); drive both here')
@@ -84,5 +84,4 @@ def check_same_settings(spec: str, earlier: dict[str, Any], settings: dict[str, 
     if differences:
         raise ConfigError(f'--against {spec}: the report drove other worlds, routes or settings than this run: '
                           f'{"; ".join(differences[:8])}{" ..." if len(differences) > 8 else ""}; drive both here')
-    print(f'evaluate-policy: --against {spec}: settings added since the report, taken at their defaults: '
-          f'{", ".join(added)}', file=sys.stderr)
+    return added

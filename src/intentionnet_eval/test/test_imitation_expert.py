@@ -228,3 +228,22 @@ def test_scan_matching_keeps_the_estimate_on_the_true_pose_where_odometry_drifts
         drift[localisation] = result['final_drift_m']
     assert drift['scan'] < 0.1 and drift['scan'] < 0.5 * drift['odometry'], drift
 
+
+
+def test_a_runs_odometry_errors_do_not_depend_on_what_its_worker_drove_before():
+    # Workers keep a world's simulator between runs, and which runs a worker gets depends on timing: the errors
+    # must come from the run's own seed, or two evaluations of the same routes differ.
+    from intentionnet_eval.imitation import runner
+
+    config = load_imitation_config(None)
+    source = parse_world_spec('corridors:1@3')[0]
+
+    def drift(seed: int) -> float:
+        return run_job(Job(index=0, source=source, route_kind='train', seed=seed, config=config, dart_scale=0.0,
+                           localisation='odometry', fixed_appearance=True))['final_drift_m']
+
+    runner._cache.clear()
+    alone = drift(2)
+    drift(1)
+    assert runner._cache['world_key'] == source        # one look per world: the same simulator drives every run
+    assert drift(2) == alone

@@ -88,6 +88,13 @@ class SpotSim:
         self.odometry_model.reset()
         self.gps_model.reset()
 
+    def reseed(self, seed) -> None:
+        """Restart the odometry and GPS errors from SEED (anything numpy's default_rng takes), so a run's errors do
+        not depend on the runs this simulator drove before it."""
+        self.rng = np.random.default_rng(seed)
+        self.odometry_model.rng = self.rng
+        self.gps_model.rng = self.rng
+
     def teleport(self, layer: str, pose: Pose2D) -> None:
         """Move the robot (an intervention); odometry sees the move as if the robot had walked it."""
         before = self.world_pose()

@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Any
 
 from intentionnet_eval.imitation.config import LOCALISATIONS
 from intentionnet_eval.imitation.generate_command import add_common_arguments, load_config, write_json
+from intentionnet_eval.imitation.report_settings import evaluation_settings
 
 if TYPE_CHECKING:
     from intentionnet_eval.imitation.worlds import WorldSource
@@ -183,13 +184,15 @@ def run_dagger(config: dict[str, Any], plan: dict[str, Any], bags: list[Path], o
 
 
 def evaluation_key(checkpoint: Path, plan: dict[str, Any], config: dict[str, Any]) -> str:
-    """What a closed-loop evaluation depends on: the checkpoint's bytes, the worlds and every episode setting (the
-    planner's as resolved, so a changed default counts too)."""
+    """What a closed-loop evaluation depends on: the checkpoint's bytes and what an evaluate-policy report pairs on
+    (worlds, routes, localisation, every episode setting), the planner's settings as resolved, so a changed default
+    counts too."""
     from intentionnet_planner.search.config import PlannerConfig
 
-    setup = {'worlds': [source.name for source in plan['eval_worlds']], 'episodes_per_world': plan['eval_episodes'],
-             'planner': PlannerConfig.from_mapping(config['planner'], 'planner').to_dict(),
-             **{section: config[section] for section in ('evaluate', 'sim', 'episode', 'expert', 'routes')}}
+    rules = config['evaluate']
+    setup = {**evaluation_settings(plan['eval_worlds'], plan['eval_episodes'], rules['seed'], rules['localisation'],
+                                   config),
+             'planner': PlannerConfig.from_mapping(config['planner'], 'planner').to_dict()}
     digest = hashlib.sha256(Path(checkpoint).read_bytes())
     digest.update(json.dumps(setup, sort_keys=True, default=str).encode())
     return digest.hexdigest()

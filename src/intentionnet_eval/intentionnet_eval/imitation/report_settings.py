@@ -30,6 +30,8 @@ def evaluation_settings(sources, episodes_per_world: int, seed: int | tuple[int,
     setup = {'worlds': [s.name for s in sources], 'episodes_per_world': episodes_per_world,
              'seed': report_seed(route_seeds(seed)),
              'localisation': localisation,
+             'sensor_noise_seeded_per_episode': True,   # since the twenty-sixth session: before, a worker's earlier
+                                                        # runs on the same world changed a run's odometry errors
              **{section: config[section] for section in PAIRED_SECTIONS}}
     return as_json(setup)
 

@@ -41,8 +41,10 @@ class ScanMatchConfig:
     prior_yaw_std_rad: float = 0.03
     iterations: int = 8
     min_inliers: int = 20             # fewer matched endpoints: the match is refused
-    max_correction_m: float = 0.5     # a larger jump than this is refused as a wrong match
-    max_correction_rad: float = 0.1
+    max_correction_m: float = 0.05    # a match may move the pose this far right after the last one ...
+    correction_per_m: float = 0.05    # ... and this much more per metre walked since (odometry's error): a larger
+    max_correction_rad: float = 0.02  # jump is a wrong match (furniture taken for a wall, a look-alike corridor)
+    correction_rad_per_m: float = 0.01
 
 
 @dataclass(frozen=True)
@@ -100,8 +102,9 @@ def scan_points(angles: np.ndarray, ranges: np.ndarray, config: ScanMatchConfig)
 
 
 def match_scan(field: WallDistanceField, prior: Pose2D, points: np.ndarray,
-               config: ScanMatchConfig = ScanMatchConfig()) -> ScanMatch:
-    """The pose near PRIOR that lays POINTS (base_link frame) best on the map's walls, or PRIOR if refused."""
+               config: ScanMatchConfig = ScanMatchConfig(), travelled_m: float = 0.0) -> ScanMatch:
+    """The pose near PRIOR that lays POINTS (base_link frame) best on the map's walls, or PRIOR if refused
+    (TRAVELLED_M: metres walked on odometry since the last accepted match, which bound how far off PRIOR can be)."""
     state = np.array([prior.x, prior.y, prior.yaw])
     prior_info = np.diag([config.prior_xy_std_m ** -2] * 2 + [config.prior_yaw_std_rad ** -2])
     inliers = np.zeros(len(points), bool)
@@ -116,10 +119,12 @@ def match_scan(field: WallDistanceField, prior: Pose2D, points: np.ndarray,
         dx, dy = points[inliers, 0], points[inliers, 1]
         jacobian = np.column_stack([gradient[inliers], gradient[inliers, 0] * (-s * dx - c * dy)
                                     + gradient[inliers, 1] * (c * dx - s * dy)])
+        # Cauchy weights: an endpoint a few hit sigmas off its wall (a chair beside it) barely pulls.
+        weight = 1.0 / (1.0 + (distance[inliers] / (2.0 * config.hit_std_m)) ** 2) / config.hit_std_m ** 2
         offset = state - [prior.x, prior.y, prior.yaw]
         offset[2] = wrap_angle(offset[2])
-        hessian = jacobian.T @ jacobian / config.hit_std_m ** 2 + prior_info
-        slope = jacobian.T @ distance[inliers] / config.hit_std_m ** 2 + prior_info @ offset
+        hessian = jacobian.T @ (jacobian * weight[:, None]) + prior_info
+        slope = jacobian.T @ (distance[inliers] * weight) + prior_info @ offset
         step = np.linalg.solve(hessian, -slope)
         state = state + step
     matched = Pose2D(float(state[0]), float(state[1]), wrap_angle(float(state[2])))
@@ -127,6 +132,9 @@ def match_scan(field: WallDistanceField, prior: Pose2D, points: np.ndarray,
     if count < config.min_inliers:
         return ScanMatch(prior, count, False, f'{count} endpoints on walls, fewer than {config.min_inliers}')
     jump, turn = math.hypot(matched.x - prior.x, matched.y - prior.y), abs(wrap_angle(matched.yaw - prior.yaw))
-    if jump > config.max_correction_m or turn > config.max_correction_rad:
-        return ScanMatch(prior, count, False, f'correction {jump:.2f} m, {turn:.3f} rad is beyond the limits')
+    max_jump = config.max_correction_m + config.correction_per_m * travelled_m
+    max_turn = config.max_correction_rad + config.correction_rad_per_m * travelled_m
+    if jump > max_jump or turn > max_turn:
+        return ScanMatch(prior, count, False, f'correction {jump:.2f} m, {turn:.3f} rad is beyond the limits '
+                                              f'({max_jump:.2f} m, {max_turn:.3f} rad after {travelled_m:.1f} m)')
     return ScanMatch(matched, count, True)

@@ -56,8 +56,8 @@ def test_a_scan_in_a_room_with_corners_puts_a_drifted_pose_back(offset):
     angles, ranges = ray_cast(grid, truth, noise_m=0.02)
     prior = Pose2D(truth.x + offset[0], truth.y + offset[1], truth.yaw + offset[2])
     pose = prior
-    for _ in range(3):       # a few scans at the same place, as the robot matches several per second
-        match = match_scan(field, pose, scan_points(angles, ranges, ScanMatchConfig()))
+    for _ in range(3):       # a few scans at the same place after 10 m without a match (odometry may be 0.55 m off)
+        match = match_scan(field, pose, scan_points(angles, ranges, ScanMatchConfig()), travelled_m=10.0)
         assert match.accepted, match.reason
         pose = match.pose
     metres, radians = error(pose, truth)
@@ -72,7 +72,7 @@ def test_along_a_featureless_corridor_only_the_lateral_error_is_corrected():
     prior = Pose2D(15.4, 11.5, 0.0)
     pose = prior
     for _ in range(5):
-        pose = match_scan(field, pose, scan_points(angles, ranges, ScanMatchConfig())).pose
+        pose = match_scan(field, pose, scan_points(angles, ranges, ScanMatchConfig()), travelled_m=10.0).pose
     assert abs(pose.y - truth.y) < 0.03                 # the walls place it across the corridor ...
     assert abs(pose.x - prior.x) < 0.05                 # ... and nothing moves it along: odometry's word stands
 
@@ -84,7 +84,7 @@ def test_people_and_boxes_the_plan_does_not_show_do_not_pull_the_pose():
     angles, ranges = ray_cast(grid, truth, box=(18.5, 12.5, 19.5, 13.5))
     pose = Pose2D(17.7, 10.9, 0.42)
     for _ in range(3):
-        pose = match_scan(field, pose, scan_points(angles, ranges, ScanMatchConfig())).pose
+        pose = match_scan(field, pose, scan_points(angles, ranges, ScanMatchConfig()), travelled_m=10.0).pose
     assert error(pose, truth)[0] < 0.05
 
 
@@ -97,14 +97,16 @@ def test_a_scan_that_sees_no_wall_leaves_the_pose_to_odometry():
     assert not match.accepted and match.pose == prior and 'fewer than' in match.reason
 
 
-def test_a_correction_beyond_the_limits_is_refused():
+def test_a_correction_larger_than_odometry_can_be_off_is_refused():
+    # 0.3 m off right after a match cannot be odometry's error: the match took something else for a wall.
     grid = floor_plan(L_PLAN)
     truth = Pose2D(17.5, 11.0, 0.4)
     angles, ranges = ray_cast(grid, truth)
     prior = Pose2D(17.8, 11.0, 0.4)
-    config = ScanMatchConfig(max_correction_m=0.1)
-    match = match_scan(WallDistanceField(grid), prior, scan_points(angles, ranges, config), config)
-    assert not match.accepted and match.pose == prior and 'beyond the limits' in match.reason
+    points = scan_points(angles, ranges, ScanMatchConfig())
+    match = match_scan(WallDistanceField(grid), prior, points, travelled_m=0.5)
+    assert not match.accepted and match.pose == prior and 'beyond the limits (0.08 m' in match.reason
+    assert match_scan(WallDistanceField(grid), prior, points, travelled_m=6.0).accepted   # 0.35 m after 6 m
 
 
 def test_the_distance_field_is_signed_and_zero_on_wall_surfaces():

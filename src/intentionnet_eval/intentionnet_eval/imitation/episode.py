@@ -185,23 +185,28 @@ class _ScanMatchedLocaliser(_OdometryLocaliser):
     """Drifting odometry re-anchored wherever the scan, matched on the map's walls, says the robot is."""
 
     def __init__(self, sim, pose: Pose2D, field: WallDistanceField, config: ScanMatchConfig, period_s: float):
-        super().__init__(sim, pose)
         self._field, self._config, self._period_s = field, config, period_s
         self._next_match = -math.inf
-        self.matches = self.refused = 0
+        super().__init__(sim, pose)
+
+    def anchor(self, pose: Pose2D) -> None:
+        """A known pose: the walk since the last match starts again."""
+        super().anchor(pose)
+        self._last_odom, self._travelled_m = self._anchor_odom, 0.0
 
     def update(self) -> None:
         """Match the scan when one is due; an accepted match becomes the new anchor."""
+        odom = self._sim.odometry()[0]
+        self._travelled_m += math.hypot(odom.x - self._last_odom.x, odom.y - self._last_odom.y)
+        self._last_odom = odom
         if self._sim.time < self._next_match:
             return
         self._next_match = self._sim.time + self._period_s
         angles, ranges = scan_of(self._sim)
-        match = match_scan(self._field, self.estimate(), scan_points(angles, ranges, self._config), self._config)
+        match = match_scan(self._field, self.estimate(), scan_points(angles, ranges, self._config), self._config,
+                           self._travelled_m)
         if match.accepted:
             self.anchor(match.pose)
-            self.matches += 1
-        else:
-            self.refused += 1
 
 
 class Episode:

@@ -21,11 +21,12 @@ import numpy as np
 from intentionnet_common.geometry import Pose2D
 from intentionnet_controller.controller_core import TURN_SIDES, ControllerCore
 from intentionnet_eval.imitation.expert import DartConfig, DartNoise, ExpertConfig, ExpertDriver
+from intentionnet_eval.imitation.localisers import make_localiser
 from intentionnet_eval.imitation.routes import RoutePlan, RouteSampler
 from intentionnet_eval.imitation.worlds import World
 from intentionnet_eval.intervention import InterventionPolicy, reached
 from intentionnet_eval.suites.drivers import BaselineDriver, Observation, scan_of
-from intentionnet_localiser.scan_matcher import ScanMatchConfig, WallDistanceField, match_scan, scan_points
+from intentionnet_localiser.scan_matcher import ScanMatchConfig
 
 if TYPE_CHECKING:
     from intentionnet_planner.intentions.tracker import TrackerState
@@ -161,54 +162,6 @@ class GoalWatch:
         return self.stand_left <= 0.0 or self.arrival_left <= 0.0
 
 
-class _OdometryLocaliser:
-    """The start pose composed with drifting odometry; re-anchored where an intervention puts the robot."""
-
-    def __init__(self, sim, pose: Pose2D):
-        self._sim = sim
-        self.anchor(pose)
-
-    def anchor(self, pose: Pose2D) -> None:
-        """Tie the current odometry reading to a known true pose."""
-        self._anchor_pose = pose
-        self._anchor_odom = self._sim.odometry()[0]
-
-    def estimate(self) -> Pose2D:
-        """Where the robot believes it is."""
-        return self._anchor_pose.compose(self._anchor_odom.between(self._sim.odometry()[0]))
-
-    def update(self) -> None:
-        """Dead reckoning has nothing to correct with."""
-
-
-class _ScanMatchedLocaliser(_OdometryLocaliser):
-    """Drifting odometry re-anchored wherever the scan, matched on the map's walls, says the robot is."""
-
-    def __init__(self, sim, pose: Pose2D, field: WallDistanceField, config: ScanMatchConfig, period_s: float):
-        self._field, self._config, self._period_s = field, config, period_s
-        self._next_match = -math.inf
-        super().__init__(sim, pose)
-
-    def anchor(self, pose: Pose2D) -> None:
-        """A known pose: the walk since the last match starts again."""
-        super().anchor(pose)
-        self._last_odom, self._travelled_m = self._anchor_odom, 0.0
-
-    def update(self) -> None:
-        """Match the scan when one is due; an accepted match becomes the new anchor."""
-        odom = self._sim.odometry()[0]
-        self._travelled_m += math.hypot(odom.x - self._last_odom.x, odom.y - self._last_odom.y)
-        self._last_odom = odom
-        if self._sim.time < self._next_match:
-            return
-        self._next_match = self._sim.time + self._period_s
-        angles, ranges = scan_of(self._sim)
-        match = match_scan(self._field, self.estimate(), scan_points(angles, ranges, self._config), self._config,
-                           self._travelled_m)
-        if match.accepted:
-            self.anchor(match.pose)
-
-
 class Episode:
     """Runs one route on one simulated world; reusable simulator and route sampler per world."""
 
@@ -245,7 +198,8 @@ class Episode:
         start = Pose2D(float(route.polyline[0, 0]), float(route.polyline[0, 1]), _heading(route.polyline, 0))
         start = self._free_pose(layer, start)   # a narrow floor-plan corridor may not fit the body along the route
         self.sim.reset(layer, start)
-        localiser = self._localiser(start)
+        localiser = make_localiser(s.localisation, self.sim, start, self.world, s.scan_matching,
+                                   s.scan_match_period_s)
         if policy is not None:
             policy.reset()
         controller = policy if policy is None or _is_baseline(policy) else ControllerCore(
@@ -377,16 +331,6 @@ class Episode:
             return command.linear, command.angular
         scan = scan_of(self.sim) if 'scan' in controller.needs else None
         return controller.act(Observation(self.sim.time, dt, self.world.name, estimate, word, following, scan=scan))
-
-    def _localiser(self, start: Pose2D) -> _OdometryLocaliser | None:
-        """What the robot believes it is at (None: it is fed the true pose)."""
-        s = self.settings
-        if s.localisation == 'odometry':
-            return _OdometryLocaliser(self.sim, start)
-        if s.localisation == 'scan':
-            return _ScanMatchedLocaliser(self.sim, start, self.world.wall_field, s.scan_matching,
-                                         s.scan_match_period_s)
-        return None
 
     def _free_pose(self, layer: str, pose: Pose2D) -> Pose2D:
         """A start or intervention pose on the route, turned or moved until the body fits (tight doors, furniture)."""

@@ -247,3 +247,12 @@ def test_a_runs_odometry_errors_do_not_depend_on_what_its_worker_drove_before():
     drift(1)
     assert runner._cache['world_key'] == source        # one look per world: the same simulator drives every run
     assert drift(2) == alone
+
+
+def test_an_unknown_localisation_is_refused_by_the_episode_too():
+    from intentionnet_eval.imitation.localisers import make_localiser
+    from intentionnet_localiser.scan_matcher import ScanMatchConfig
+
+    assert make_localiser('truth', None, Pose2D(0.0, 0.0, 0.0), None, ScanMatchConfig(), 0.1) is None
+    with pytest.raises(ValueError, match="must be truth, odometry or scan, got 'gps'"):
+        make_localiser('gps', None, Pose2D(0.0, 0.0, 0.0), None, ScanMatchConfig(), 0.1)

@@ -143,3 +143,17 @@ def test_open_ground_has_paving_where_the_mask_says_grass_elsewhere_and_no_ceili
     assert on_path == pytest.approx(0.995, abs=1e-3) and on_grass == pytest.approx(1.0, abs=1e-3)
     assert _ray_distance(open_world, np.array([3.0, 6.0, 1.0]), up) == -1   # sky, not a ceiling
     assert _ray_distance(SimWorld.from_grid(floor_plan, seed=4), np.array([3.0, 6.0, 1.0]), up) > 0
+
+
+def test_reseeding_repeats_the_odometry_errors_whatever_ran_before(sim, floor_plan):
+    def drive(seed: int | None) -> Pose2D:
+        if seed is not None:
+            sim.reseed(seed)
+        sim.reset(floor_plan.map_id, Pose2D(7.0, 6.0, 0.0))
+        for _ in range(30):
+            sim.step(1.0, 0.1)
+        return sim.odometry()[0]
+
+    first = drive(5)
+    assert drive(None) != first           # the errors go on from where they were ...
+    assert drive(5) == first              # ... unless they restart from a seed

@@ -199,8 +199,9 @@ class PlannerSide:
 
 def run_trial(sim, planner: PlannerSide, reference: Sequence[ReferenceLeg], start: Pose2D, driver,
               localisation: Localisation, settings: TrialSettings,
-              agents: Sequence[ScenarioAgent] = ()) -> TrialResult:
-    """Drive from `start` (true frame, first reference layer) until the true goal, the time limit, or forever stuck."""
+              agents: Sequence[ScenarioAgent] = (), *, noise_seed: Sequence[int]) -> TrialResult:
+    """Drive from `start` (true frame, first reference layer) until the true goal, the time limit, or forever stuck;
+    the odometry and GPS errors restart from NOISE_SEED, so every controller meets the same errors on a trial."""
     from intentionnet_planner.intentions.tracker import IntentionTracker
 
     policy = InterventionPolicy(settings.stuck_time_s, settings.stuck_radius_m, settings.resume_ahead_m)
@@ -211,6 +212,7 @@ def run_trial(sim, planner: PlannerSide, reference: Sequence[ReferenceLeg], star
     length = sum(float(np.linalg.norm(np.diff(leg.polyline, axis=0), axis=1).sum()) for leg in reference)
     limit_s = length / settings.min_speed_mps + settings.time_slack_s
     goal_layer = reference[-1].layer
+    sim.reseed(noise_seed)
     sim.reset(reference[0].layer, start)
     localisation.reset(sim)
     for agent in agents:

@@ -50,7 +50,8 @@ def run(ctx: SuiteContext) -> dict[str, Any]:
         def trial(driver, index, sim=sim, path=path, layer=layer, planner=planner, exact=exact):
             rng = np.random.default_rng([ctx.seed, index])
             start = safe_start(sim, layer, start_pose(path, rng, jitter=index > 0), exact)
-            return run_trial(sim, planner, [ReferenceLeg(layer, path)], start, driver, TruthLocalisation(), settings)
+            return run_trial(sim, planner, [ReferenceLeg(layer, path)], start, driver, TruthLocalisation(), settings,
+                             noise_seed=[ctx.seed, index])
 
         task_rows, traces = run_rows(ctx, {'task': task_name, 'route_m': round(float(
             np.linalg.norm(np.diff(path, axis=0), axis=1).sum()), 1)}, section['controllers'], trial,

@@ -56,7 +56,8 @@ def run(ctx: SuiteContext) -> dict[str, Any]:
             # A start place snapped beside a wall, facing a path that bends off it, is set down clear of the wall.
             start = sim.free_pose_near(first.layer, start.x, start.y, start.yaw)
             localisation = OdometryLocalisation(first.layer, start, exits, same_frames=True)
-            return run_trial(sim, planner, reference, start, driver, localisation, settings)
+            return run_trial(sim, planner, reference, start, driver, localisation, settings,
+                             noise_seed=[ctx.seed, index])
 
         length = sum(float(np.linalg.norm(np.diff(leg.polyline, axis=0), axis=1).sum()) for leg in reference)
         group = {'route': spec['name'], 'site': site.name, 'route_m': round(length, 1),

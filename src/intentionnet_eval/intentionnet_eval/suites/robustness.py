@@ -75,7 +75,8 @@ def run(ctx: SuiteContext) -> dict[str, Any]:
             else:
                 # The operator marks the start on the wrong map; the heading is the robot's true one.
                 localisation = OdometryLocalisation(layer, Pose2D(believed_start.x, believed_start.y, start.yaw), {})
-            return run_trial(sim, planner, [ReferenceLeg(layer, reference)], start, driver, localisation, settings)
+            return run_trial(sim, planner, [ReferenceLeg(layer, reference)], start, driver, localisation, settings,
+                             noise_seed=[ctx.seed, index])
 
         skipped = [c for c in section['controllers'] if name in section['skip'].get(c, [])]
         variant_rows, traces = run_rows(ctx, {'variant': name}, [c for c in section['controllers']

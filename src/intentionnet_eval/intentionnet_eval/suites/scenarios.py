@@ -52,7 +52,7 @@ def run(ctx: SuiteContext) -> dict[str, Any]:
         def trial(driver, index, sim=sim, agent=agent):
             start = start_pose(path, np.random.default_rng([ctx.seed, index]), jitter=index > 0)
             return run_trial(sim, planner, [ReferenceLeg(layer, path)], start, driver, TruthLocalisation(),
-                             settings, agents=[agent])
+                             settings, agents=[agent], noise_seed=[ctx.seed, index])
 
         scenario_rows, traces = run_rows(ctx, {'scenario': name}, section['controllers'], trial, name)
         for r in scenario_rows:

@@ -56,6 +56,9 @@ class Scan:
     ranges: np.ndarray
 
 
+SENSOR_NOISE_STREAM = 1   # reseed's errors: a stream of the caller's key apart from the caller's own rng
+
+
 class SpotSim:
     """Runs one robot in a SimWorld faster than real time, without ROS."""
 
@@ -88,10 +91,11 @@ class SpotSim:
         self.odometry_model.reset()
         self.gps_model.reset()
 
-    def reseed(self, seed) -> None:
-        """Restart the odometry and GPS errors from SEED (anything numpy's default_rng takes), so a run's errors do
-        not depend on the runs this simulator drove before it."""
-        self.rng = np.random.default_rng(seed)
+    def reseed(self, *key: int) -> None:
+        """Restart the odometry and GPS errors from KEY (a run's seed and index, say), so a run's errors do not depend
+        on the runs this simulator drove before it; they are a stream of KEY apart from any rng the caller seeds
+        with KEY itself."""
+        self.rng = np.random.default_rng([*key, SENSOR_NOISE_STREAM])
         self.odometry_model.rng = self.rng
         self.gps_model.rng = self.rng
 

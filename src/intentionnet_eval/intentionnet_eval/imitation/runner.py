@@ -35,7 +35,6 @@ class Job:
 
 
 _cache: dict[str, Any] = {}
-SENSOR_NOISE_STREAM = 1   # the simulator's odometry and GPS errors: a stream of the job's seed apart from its rng
 
 
 def _world_bundle(job: Job):
@@ -119,7 +118,7 @@ def _run_episode(job: Job) -> dict[str, Any]:
 
     world, sampler, sim = _world_bundle(job)
     rng = np.random.default_rng([job.seed, job.index])
-    sim.reseed([job.seed, job.index, SENSOR_NOISE_STREAM])   # whichever runs this worker drove before
+    sim.reseed(job.seed, job.index)   # whichever runs this worker drove before
     bounds = route_settings(job)
     route = sampler.sample(rng, bounds['min_length_m'], bounds['max_length_m'], bounds['min_turns'])
     cfg = job.config

@@ -212,7 +212,7 @@ def run_trial(sim, planner: PlannerSide, reference: Sequence[ReferenceLeg], star
     length = sum(float(np.linalg.norm(np.diff(leg.polyline, axis=0), axis=1).sum()) for leg in reference)
     limit_s = length / settings.min_speed_mps + settings.time_slack_s
     goal_layer = reference[-1].layer
-    sim.reseed(noise_seed)
+    sim.reseed(*noise_seed)
     sim.reset(reference[0].layer, start)
     localisation.reset(sim)
     for agent in agents:

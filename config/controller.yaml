@@ -4,6 +4,7 @@
     checkpoint: ''                         # required: a file from `intentionnet train` (RUN/best.pt)
     device: cpu
     threads: 1                             # 1: robust when the CPU is shared (sim, planner); 0: torch default
+    mirror_average: false                  # average each command with the mirrored scene's (twice the network time)
     camera_timeout_s: 0.5
     intention_timeout_s: 2.0               # 0: a DLM word stays valid until the next one
     sync_slop_s: 0.05

@@ -13,6 +13,7 @@ episode:
   min_speed_mps: 0.4         # an episode fails when it takes longer than length / 0.4 m/s + 20 s
   time_slack_s: 20.0
   turn_round_radps: 0.9      # as config/controller.yaml: a policy is turned round on the spot while the tracker says so
+  mirror_average: false      # as config/controller.yaml: a policy's command averaged with the mirrored scene's
   expert_follows: truth      # the pose the expert follows the route from (walls are avoided at the truth either way);
                              # estimate: the drifting estimate the recorded LPE is drawn at (with --localisation odometry)
 routes:

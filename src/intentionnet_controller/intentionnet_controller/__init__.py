@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 
-def load_policy(path, device: str = 'cpu'):
+def load_policy(path, device: str = 'cpu', mirror_average: bool = False):
     """The policy of a checkpoint: `reset()`, `step((left, center, right), intention) -> (v, w)`."""
     from .policy import load_policy as load  # torch is imported only when a policy is wanted
 
-    return load(path, device)
+    return load(path, device, mirror_average)
 
 
 def train(config, data_dir, out_dir, **overrides):

@@ -25,6 +25,8 @@ PARAMS = {
     'checkpoint': Param('', 'controller checkpoint file (.pt) from `intentionnet train`', read_only=True),
     'device': Param('cpu', 'torch device for the network (cpu, cuda, cuda:1)', read_only=True),
     'threads': Param(0, 'torch CPU threads (0: torch default)', 0, 64, read_only=True),
+    'mirror_average': Param(False, 'average every command with the one for the mirrored scene (flipped images, left '
+                            'and right swapped; twice the network time)', read_only=True),
     'camera_timeout_s': Param(0.5, 'cameras older than this: publish zero', 0.01, 60.0),
     'intention_timeout_s': Param(2.0, 'intention older than this: publish zero (0: never stale)', 0.0, 3600.0),
     'sync_slop_s': Param(0.05, 'camera stamps farther apart than this are not one frame', 0.0, 1.0),
@@ -59,7 +61,7 @@ class ControllerNode(Node):
 
         if p['threads']:
             torch.set_num_threads(p['threads'])
-        policy = load_policy(p['checkpoint'], p['device'])
+        policy = load_policy(p['checkpoint'], p['device'], p['mirror_average'])
         stride = p['frame_stride'] or int(policy.metadata.get('dataset', {}).get('frame_stride', 1))
         self.core = ControllerCore(policy, p['camera_timeout_s'], p['intention_timeout_s'], stride,
                                    trained_rule=policy.metadata.get('dataset', {}).get('intention_rule'),

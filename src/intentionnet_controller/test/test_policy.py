@@ -77,3 +77,33 @@ def test_lpe_policy_takes_an_image_as_intention(tmp_path):
     policy = load_policy(path)
     assert policy.intention_kind == 'lpe'
     assert np.isfinite(policy.step(frames(3), frames(4)[0])).all()
+
+
+def mirrored(images: tuple[np.ndarray, ...]) -> tuple[np.ndarray, ...]:
+    """The scene seen in a mirror: every frame flipped, the left and right cameras swapped."""
+    return tuple(np.ascontiguousarray(image[:, ::-1]) for image in images[::-1])
+
+
+def test_a_mirror_averaged_policy_turns_the_other_way_in_the_mirrored_scene_step_after_step(checkpoint):
+    plain, averaged, in_mirror = (load_policy(checkpoint, mirror_average=m) for m in (False, True, True))
+    for seed, word, mirror_word in ((5, 'left', 'right'), (6, 'forward', 'forward'), (7, 'left', 'right')):
+        linear, angular = averaged.step(frames(seed), word)
+        assert in_mirror.step(mirrored(frames(seed)), mirror_word) == pytest.approx((linear, -angular), abs=1e-5)
+    plain_linear, plain_angular = plain.step(frames(5), 'left')
+    mirror_linear, mirror_angular = load_policy(checkpoint).step(mirrored(frames(5)), 'right')
+    averaged.reset()
+    assert averaged.step(frames(5), 'left') == pytest.approx(
+        ((plain_linear + mirror_linear) / 2, (plain_angular - mirror_angular) / 2), abs=1e-5)
+
+
+def test_a_mirror_averaged_lpe_policy_flips_the_lpe_image_with_the_cameras(tmp_path):
+    cfg = load_config(tiny_config('intentionnet_lpe'))['model']
+    path = tmp_path / 'lpe.pt'
+    torch.manual_seed(0)
+    save_checkpoint(path, checkpoint_dict(build_model(cfg), cfg))
+    averaged = load_policy(path, mirror_average=True)
+    lpe = frames(9)[0]
+    linear, angular = averaged.step(frames(8), lpe)
+    assert abs(angular) > 1e-4   # an untrained net turns somewhere: the check below can fail
+    assert averaged.step(mirrored(frames(8)), np.ascontiguousarray(lpe[:, ::-1])) == pytest.approx(
+        (linear, -angular), abs=1e-5)

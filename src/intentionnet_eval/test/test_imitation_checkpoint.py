@@ -54,7 +54,7 @@ def test_the_evaluation_shapes_commands_as_the_controller_node_is_configured():
 
     node = yaml.safe_load((MODELS.parent / 'config' / 'controller.yaml').read_text())['/**']['ros__parameters']
     episode = load_imitation_config(default_config_path())['episode']
-    for key in ('tight_arc_radius_m', 'turn_round_radps'):
+    for key in ('tight_arc_radius_m', 'turn_round_radps', 'mirror_average'):
         assert episode[key] == node[key], key
 
 

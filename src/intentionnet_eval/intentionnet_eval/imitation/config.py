@@ -33,6 +33,7 @@ EPISODE_DEFAULTS: dict[str, Any] = {
     'rejoin_ahead_m': 5.0,
     'tight_arc_radius_m': 0.0,          # as config/controller.yaml's: the node turns tighter arcs on the spot
     'turn_round_radps': 0.0,            # as config/controller.yaml's: the node turns round on the spot at this rate
+    'mirror_average': False,            # as config/controller.yaml's: a policy's command averaged with its mirror's
     'record_lpe': False,
     'lpe_size_px': 64,
     'lpe_width_m': 20.0,

@@ -62,6 +62,7 @@ class EpisodeSettings:
     rejoin_ahead_m: float = 5.0        # this far ahead of the progress made along it (the course is not cut short)
     tight_arc_radius_m: float = 0.0    # a learned policy's arcs tighter than this are turned on the spot
     turn_round_radps: float = 0.0      # while the tracker turns the robot round: on the spot at this rate (0: the net)
+    mirror_average: bool = False       # a policy's command averaged with its mirrored scene's (the runner loads it)
     record_lpe: bool = False
     lpe_size_px: int = 64
     lpe_width_m: float = 20.0

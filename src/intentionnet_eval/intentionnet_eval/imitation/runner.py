@@ -71,11 +71,12 @@ def _policy(job: Job):
     path = job.policy_path
     if path is None:
         return None
-    key = (path, os.stat(path).st_mtime_ns)
+    mirror_average = bool(job.config['episode']['mirror_average'])
+    key = (path, os.stat(path).st_mtime_ns, mirror_average)
     if _cache.get('policy_key') != key:
         from intentionnet_controller import load_policy
 
-        _cache.update(policy=load_policy(path), policy_key=key)
+        _cache.update(policy=load_policy(path, mirror_average=mirror_average), policy_key=key)
     return _cache['policy']
 
 

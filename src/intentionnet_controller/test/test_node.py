@@ -82,11 +82,13 @@ def test_node_commands_and_watchdog(ros, checkpoint):
     cameras, intention = probe.cameras, probe.intention
 
     command = [str(NODE), '--ros-args', '-p', f'checkpoint:={checkpoint}', '-p', 'camera_timeout_s:=0.4',
-               '-p', 'intention_timeout_s:=0.0', '-p', 'status_rate_hz:=5.0', '-p', 'turn_round_radps:=0.7']
+               '-p', 'intention_timeout_s:=0.0', '-p', 'status_rate_hz:=5.0', '-p', 'turn_round_radps:=0.7',
+               '-p', 'mirror_average:=true']
     with node_processes(command):
         wait_for(lambda: all(p.get_subscription_count() > 0 for p in [*cameras, intention, probe.turn_round])
                  and ros.count_publishers('cmd_vel') > 0, 60.0, 'controller_node to start', spin)
         wait_for(lambda: 'state' in status, 30.0, 'a status message', spin)
+        assert status['mirror_average'] == 'True'
 
         def moving() -> list[Twist]:
             return [m for m in received if m.linear.x != 0.0 or m.angular.z != 0.0]

@@ -202,6 +202,8 @@ def test_dagger_goes_on_from_an_earlier_run_with_its_own_round_numbers(demonstra
     assert evaluation_key(checkpoint, plan, default_round) == evaluated['evaluation_key']   # planner settings resolved
     assert evaluation_key(checkpoint, plan, {**default_round, 'planner': {'turn_round_deg': 150.0}}) != \
         evaluated['evaluation_key']
+    mirrored = {**default_round, 'episode': {**default_round['episode'], 'mirror_average': True}}
+    assert evaluation_key(checkpoint, plan, mirrored) != evaluated['evaluation_key']   # run otherwise: driven again
     # Evaluated on other worlds, the earlier checkpoint is driven again and its episodes kept in its round's folder.
     other = run_dagger(config[1], {**plan, 'first_round': 2, 'eval_worlds': parse_world_spec('corridors:1@11')}, bags,
                        tmp_path / 'other', checkpoint, progress=False)

@@ -6,7 +6,12 @@ import pytest
 
 from intentionnet_common.config import ConfigError
 from intentionnet_eval.imitation.config import DEFAULTS
-from intentionnet_eval.imitation.report_settings import check_same_settings, evaluation_settings, settings_digest
+from intentionnet_eval.imitation.report_settings import (
+    check_same_settings,
+    controller_settings,
+    evaluation_settings,
+    settings_digest,
+)
 from intentionnet_eval.imitation.worlds import parse_world_spec
 
 
@@ -63,3 +68,13 @@ def test_a_report_that_stored_only_its_digest_must_match_it(settings):
     del earlier['episode']['expert_follows']
     with pytest.raises(ConfigError, match=r'settings_sha256 [0-9a-f]{64} against [0-9a-f]{64}\); drive both here'):
         check_same_settings('old.json', report_of(earlier, with_settings=False), settings)
+
+
+def test_how_a_policy_is_run_is_the_controllers_not_the_routes(settings):
+    # mirror averaging is recorded with the controller's row: a plain report pairs with a mirror-averaged run
+    mirrored = copy.deepcopy(DEFAULTS)
+    mirrored['episode']['mirror_average'] = True
+    now = evaluation_settings(parse_world_spec('corridors:2@11'), 3, (7, 8), 'odometry', mirrored)
+    assert 'mirror_average' not in now['episode'] and now == settings
+    assert check_same_settings('plain.json', report_of(settings), now) == []
+    assert controller_settings(mirrored) == {'mirror_average': True}

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any
 
 from intentionnet_eval.imitation.config import LOCALISATIONS
 from intentionnet_eval.imitation.generate_command import add_common_arguments, load_config, write_json
-from intentionnet_eval.imitation.report_settings import evaluation_settings
+from intentionnet_eval.imitation.report_settings import controller_settings, evaluation_settings
 
 if TYPE_CHECKING:
     from intentionnet_eval.imitation.worlds import WorldSource
@@ -192,7 +192,8 @@ def evaluation_key(checkpoint: Path, plan: dict[str, Any], config: dict[str, Any
     rules = config['evaluate']
     setup = {**evaluation_settings(plan['eval_worlds'], plan['eval_episodes'], rules['seed'], rules['localisation'],
                                    config),
-             'planner': PlannerConfig.from_mapping(config['planner'], 'planner').to_dict()}
+             'planner': PlannerConfig.from_mapping(config['planner'], 'planner').to_dict(),
+             'controller': controller_settings(config)}
     digest = hashlib.sha256(Path(checkpoint).read_bytes())
     digest.update(json.dumps(setup, sort_keys=True, default=str).encode())
     return digest.hexdigest()

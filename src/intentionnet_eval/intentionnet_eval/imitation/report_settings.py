@@ -12,6 +12,9 @@ from intentionnet_eval.imitation.config import DEFAULTS
 
 # the config sections that change an episode
 PAIRED_SECTIONS = ('sim', 'episode', 'expert', 'dart', 'scan_matching', 'planner', 'routes')
+# episode keys that say how a policy is run, not which routes or rules: like the checkpoint, they belong to the
+# controller (its row in the report), so a report of the plain policy pairs with one of it mirror-averaged
+CONTROLLER_KEYS = ('mirror_average',)
 
 
 def route_seeds(seed: int | list[int] | tuple[int, ...]) -> tuple[int, ...]:
@@ -33,7 +36,13 @@ def evaluation_settings(sources, episodes_per_world: int, seed: int | tuple[int,
              'sensor_noise_seeded_per_episode': True,   # since the twenty-sixth session: before, a worker's earlier
                                                         # runs on the same world changed a run's odometry errors
              **{section: config[section] for section in PAIRED_SECTIONS}}
+    setup['episode'] = {key: value for key, value in config['episode'].items() if key not in CONTROLLER_KEYS}
     return as_json(setup)
+
+
+def controller_settings(config: dict[str, Any]) -> dict[str, Any]:
+    """How the config runs a policy (the CONTROLLER_KEYS of its episode section)."""
+    return {key: config['episode'][key] for key in CONTROLLER_KEYS}
 
 
 def as_json(value: Any) -> Any:

@@ -45,6 +45,15 @@ def mirror_table(names: list[str]) -> np.ndarray:
                        for i, name in enumerate(names)], dtype=np.int64)
 
 
+def mirror_inputs(images: Tensor, intention: Tensor, camera_index: Tensor,
+                  intention_index: Tensor | None) -> tuple[Tensor, Tensor]:
+    """The scene seen in a mirror, as training and mirror-averaged inference both define it: images
+    (..., cameras, 3, H, W) flipped with the left and right cameras swapped; DLM intention indices swapped by
+    `intention_index`, or, when it is None, LPE images (..., 3, H, W) flipped like the cameras."""
+    mirrored = images.flip(-1).index_select(-4, camera_index)
+    return mirrored, intention.flip(-1) if intention_index is None else intention_index[intention]
+
+
 def mirror(images: Tensor, intention: Tensor, command: Tensor, which: Tensor, camera_table: np.ndarray,
            intention_table: np.ndarray | None) -> tuple[Tensor, Tensor, Tensor]:
     """For the windows in `which`: flip images, swap left/right cameras and intentions, negate angular.
@@ -53,15 +62,11 @@ def mirror(images: Tensor, intention: Tensor, command: Tensor, which: Tensor, ca
     table is None (an LPE image is flipped like the cameras); command (B, T, 2)."""
     if not bool(which.any()):
         return images, intention, command
-    images, command = images.clone(), command.clone()
+    images, intention, command = images.clone(), intention.clone(), command.clone()
     cams = torch.as_tensor(camera_table, device=images.device)
-    images[which] = images[which].flip(-1)[:, :, cams]
+    table = None if intention_table is None else torch.as_tensor(intention_table, device=intention.device)
+    images[which], intention[which] = mirror_inputs(images[which], intention[which], cams, table)
     command[which, :, 1] = -command[which, :, 1]
-    intention = intention.clone()
-    if intention_table is None:
-        intention[which] = intention[which].flip(-1)
-    else:
-        intention[which] = torch.as_tensor(intention_table, device=intention.device)[intention[which]]
     return images, intention, command
 
 

@@ -84,7 +84,7 @@ class ControllerNode(Node):
                                  QoSProfile(depth=10))
         self.create_timer(1.0 / p['watchdog_rate_hz'], self.on_watchdog)
         self.create_timer(1.0 / p['status_rate_hz'], self.on_status)
-        self.checkpoint, self.stride, self.mirror_average = p['checkpoint'], stride, p['mirror_average']
+        self.checkpoint, self.stride = p['checkpoint'], stride
 
     def on_dlm(self, msg: String) -> None:
         """The planner's word: the intention of a DLM policy; beside an LPE image, the side of a turn round."""
@@ -130,7 +130,8 @@ class ControllerNode(Node):
         state, values = self.core.status()
         level = (status.OK if state in ('driving', 'turning round') else
                  status.ERROR if state in ('non-finite output', 'intention rule differs') else status.WARN)
-        values.update(checkpoint=self.checkpoint, frame_stride=self.stride, mirror_average=self.mirror_average)
+        values.update(checkpoint=self.checkpoint, frame_stride=self.stride,
+                      mirror_average=self.core.policy.mirror_average)
         self.status_pub.publish(status.make_status(self, level, state, values))
 
 

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from .augment import mirror_table
+from .augment import mirror_inputs, mirror_table
 from .checkpoint import model_from_checkpoint
 from .images import resize_rgb
 
@@ -37,7 +37,8 @@ class Policy:
         self._std = torch.tensor(model_config['std'], device=self.device).view(3, 1, 1) * 255.0
         self.mirror_average = mirror_average
         self._camera_mirror = torch.as_tensor(mirror_table(list(model_config['cameras'])), device=self.device)
-        self._intention_mirror = torch.as_tensor(mirror_table(self.intentions), device=self.device)
+        self._intention_mirror = (None if self.intention_kind == 'lpe' else
+                                  torch.as_tensor(mirror_table(self.intentions), device=self.device))
         self._state = None
 
     def reset(self) -> None:
@@ -76,8 +77,7 @@ class Policy:
 
     def _with_mirror(self, batch: torch.Tensor, steer: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """The step's inputs (batch of one) followed by their mirror image: a batch of two."""
-        mirrored = batch.flip(-1)[:, self._camera_mirror]
-        steer_mirrored = steer.flip(-1) if self.intention_kind == 'lpe' else self._intention_mirror[steer]
+        mirrored, steer_mirrored = mirror_inputs(batch, steer, self._camera_mirror, self._intention_mirror)
         return torch.cat([batch, mirrored]), torch.cat([steer, steer_mirrored])
 
 

@@ -101,8 +101,8 @@ def run(args) -> int:
         print(f'evaluate-policy: {exc}', file=sys.stderr)
         return 2
     controllers: dict[str, str | tuple[str, str] | None] = {} if args.no_expert else {EXPERT: None}
-    run_as = ' (mirror-averaged)' if config['episode']['mirror_average'] else ''
-    controllers.update({f'{path.stem if path.stem not in controllers else str(path)}{run_as}': str(path)
+    suffix = ' (mirror-averaged)' if controller_settings(config)['mirror_average'] else ''
+    controllers.update({f'{path.stem if path.stem not in controllers else str(path)}{suffix}': str(path)
                         for path in args.checkpoint})
     if args.baseline:
         baselines = args.baselines_config or Path(args.config or default_config_path()).with_name('baselines.yaml')
@@ -162,8 +162,8 @@ def evaluate(controllers: dict[str, str | tuple[str, str] | None], sources, epis
         results = [{**r, 'index': seeds.index(r['seed']) * per_seed + r['index']}
                    for r in run_jobs(jobs, workers, f'evaluate {name}', progress)]
         results.sort(key=lambda r: r['index'])
-        run_as = controller_settings(config) if driver == 'policy' else {}
-        report['controllers'][name] = {**aggregate(results), **run_as}
+        how_run = controller_settings(config) if driver == 'policy' else {}
+        report['controllers'][name] = {**aggregate(results), **how_run}
         report['episodes'][name] = results
         if on_controller is not None:
             on_controller(report)

@@ -4,6 +4,7 @@ checkpoints:                    # the learned controllers under test (rows say s
   dlm: models/decision_sim.pt   # DECISION, steered by DLM words
   lpe: models/lpe_sim.pt        # IntentionNet, steered by LPE images
 baselines: config/baselines.yaml
+controller: config/controller.yaml   # the learned rows run as the controller node runs them under this file
 sim:
   dt_s: 0.1
   image_width: 64               # what the shipped checkpoints were trained on (rendered, not resized)

@@ -29,6 +29,18 @@ def load_yaml(path: str | Path) -> dict[str, Any]:
     return data
 
 
+def load_ros_parameters(path: str | Path) -> dict[str, Any]:
+    """The `ros__parameters` of a ROS parameter file's one node entry (`/**:` or a node name)."""
+    data = load_yaml(path)
+    try:
+        values = next(iter(data.values()))['ros__parameters']
+    except (StopIteration, KeyError, TypeError):
+        raise ConfigError(f'{path}: expected "/**: ros__parameters: {{...}}"') from None
+    if not isinstance(values, dict):
+        raise ConfigError(f'{path}: "ros__parameters" must be a mapping')
+    return dict(values)
+
+
 def merge_config(defaults: dict[str, Any], overrides: dict[str, Any], source: str = '<config>',
                  prefix: str = '') -> dict[str, Any]:
     """Overlay overrides on defaults; an unknown key or a wrong type is an error, not a silent default."""

@@ -31,3 +31,21 @@ def declare(node, table: dict[str, Param]) -> dict[str, Any]:
             descriptor.integer_range = [IntegerRange(from_value=int(spec.low), to_value=int(spec.high), step=1)]
         values[name] = node.declare_parameter(name, spec.default, descriptor).value
     return values
+
+
+def values_from_file(table: dict[str, Param], path) -> dict[str, Any]:
+    """The values a node declaring `table` would get from parameter file `path`, without ROS, so an evaluation
+    runs a component as its node would: the file's value or the default, checked for type and range as ROS
+    checks them: statically typed, so 1 is no float (ConfigError naming the file and the key)."""
+    from intentionnet_common.config import ConfigError, load_ros_parameters
+
+    given = load_ros_parameters(path)
+    values = {}
+    for name, spec in table.items():
+        value = given.get(name, spec.default)
+        if type(value) is not type(spec.default):
+            raise ConfigError(f'{path}: "{name}" must be {type(spec.default).__name__}, got {value!r}')
+        if spec.low is not None and not isinstance(value, (bool, str)) and not spec.low <= value <= spec.high:
+            raise ConfigError(f'{path}: "{name}" must be in [{spec.low}, {spec.high}], got {value!r}')
+        values[name] = value
+    return values

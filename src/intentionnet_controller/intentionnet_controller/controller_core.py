@@ -130,6 +130,18 @@ class ControllerCore:
             self.last = Command(on_the_spot_if_tight(linear, angular, self.tight_arc_radius_m), angular)
         return self.last
 
+    def drive(self, images: tuple, word: str, lpe: Any, turning_round: bool, now: float) -> Command:
+        """One step driven synchronously (an evaluation's loop), fed as the node's callbacks feed it: the planner's
+        word (the intention of a DLM policy, a turn round's side beside an LPE image), its turn-round flag, the
+        cameras."""
+        if getattr(self.policy, 'intention_kind', 'dlm') == 'lpe':
+            self.on_intention(lpe, now)
+            self.on_planner_word(word)
+        else:
+            self.on_intention(word, now)
+        self.on_turn_round(turning_round)
+        return self.on_frame(images, now)
+
     def watchdog(self, now: float) -> Command | None:
         """Called at a fixed rate: a zero command while the cameras are stale, else None."""
         if now - self.frame_time > self.camera_timeout_s:
@@ -144,3 +156,12 @@ class ControllerCore:
                        'intention': self.intention if isinstance(self.intention, str) else 'lpe image',
                        **({'rule_differences': self.rule_conflict} if self.rule_conflict else {}),
                        **{f'override_{k.replace(" ", "_")}': v for k, v in self.overrides.items()}}
+
+
+def core_for(policy: Any, params: dict[str, Any]) -> ControllerCore:
+    """The core the controller node runs `policy` in under its parameters (controller_params.PARAMS' names)."""
+    dataset = policy.metadata.get('dataset', {})
+    return ControllerCore(policy, params['camera_timeout_s'], params['intention_timeout_s'],
+                          params['frame_stride'] or int(dataset.get('frame_stride', 1)),
+                          trained_rule=dataset.get('intention_rule'), rule_required=params['require_intention_rule'],
+                          tight_arc_radius_m=params['tight_arc_radius_m'], turn_round_radps=params['turn_round_radps'])

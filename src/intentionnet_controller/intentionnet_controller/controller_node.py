@@ -14,32 +14,14 @@ from std_msgs.msg import Bool, String
 from intentionnet_common import status
 from intentionnet_common.lifecycle import run_node
 from intentionnet_common.messages import stamp_seconds
-from intentionnet_common.params import Param, declare
+from intentionnet_common.params import declare
 
-from .controller_core import ControllerCore
+from .controller_core import core_for
+from .controller_params import PARAMS
 from .images import rgb_from_fields
 from .sync import ApproximateSync
 
 CAMERAS = ('left', 'center', 'right')
-PARAMS = {
-    'checkpoint': Param('', 'controller checkpoint file (.pt) from `intentionnet train`', read_only=True),
-    'device': Param('cpu', 'torch device for the network (cpu, cuda, cuda:1)', read_only=True),
-    'threads': Param(0, 'torch CPU threads (0: torch default)', 0, 64, read_only=True),
-    'mirror_average': Param(False, 'average every command with the one for the mirrored scene (flipped images, left '
-                            'and right swapped; twice the network time)', read_only=True),
-    'camera_timeout_s': Param(0.5, 'cameras older than this: publish zero', 0.01, 60.0),
-    'intention_timeout_s': Param(2.0, 'intention older than this: publish zero (0: never stale)', 0.0, 3600.0),
-    'sync_slop_s': Param(0.05, 'camera stamps farther apart than this are not one frame', 0.0, 1.0),
-    'frame_stride': Param(0, 'run the network on every n-th frame (0: the stride it was trained with)', 0, 100),
-    'tight_arc_radius_m': Param(0.0, 'a commanded arc tighter than this radius (m) is turned on the spot (0: never)',
-                                0.0, 5.0),
-    'turn_round_radps': Param(0.0, 'while the planner turns the robot round (intention/turn_round), turn on the spot '
-                              'at this rate instead of running the network (0: the network turns round)', 0.0, 3.0),
-    'require_intention_rule': Param(True, 'a checkpoint that records its DLM rule commands zero until intention/rule '
-                                    'has arrived (the planner\'s, or {} from `intentionnet teleop`)', read_only=True),
-    'watchdog_rate_hz': Param(10.0, 'rate of the staleness check and of zero commands while stale', 1.0, 100.0),
-    'status_rate_hz': Param(1.0, 'rate of ~/status', 0.1, 10.0),
-}
 
 
 def image_array(msg: Image):
@@ -62,11 +44,7 @@ class ControllerNode(Node):
         if p['threads']:
             torch.set_num_threads(p['threads'])
         policy = load_policy(p['checkpoint'], p['device'], p['mirror_average'])
-        stride = p['frame_stride'] or int(policy.metadata.get('dataset', {}).get('frame_stride', 1))
-        self.core = ControllerCore(policy, p['camera_timeout_s'], p['intention_timeout_s'], stride,
-                                   trained_rule=policy.metadata.get('dataset', {}).get('intention_rule'),
-                                   rule_required=p['require_intention_rule'],
-                                   tight_arc_radius_m=p['tight_arc_radius_m'], turn_round_radps=p['turn_round_radps'])
+        self.core = core_for(policy, p)
         self.sync = ApproximateSync(list(CAMERAS), p['sync_slop_s'])
         self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', QoSProfile(depth=10))
         self.status_pub = self.create_publisher(DiagnosticArray, '~/status', QoSProfile(depth=10))
@@ -84,7 +62,7 @@ class ControllerNode(Node):
                                  QoSProfile(depth=10))
         self.create_timer(1.0 / p['watchdog_rate_hz'], self.on_watchdog)
         self.create_timer(1.0 / p['status_rate_hz'], self.on_status)
-        self.checkpoint, self.stride = p['checkpoint'], stride
+        self.checkpoint, self.stride = p['checkpoint'], self.core.frame_stride
 
     def on_dlm(self, msg: String) -> None:
         """The planner's word: the intention of a DLM policy; beside an LPE image, the side of a turn round."""

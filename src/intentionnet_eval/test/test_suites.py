@@ -8,9 +8,11 @@ import pytest
 import yaml
 
 from intentionnet_common.config import ConfigError
+from intentionnet_common.geometry import Pose2D
 from intentionnet_eval.eval_command import register
 from intentionnet_eval.suites import maps
 from intentionnet_eval.suites.config import load_eval_config
+from intentionnet_eval.suites.drivers import Observation
 from intentionnet_eval.suites.routes import plan_through, polyline_length, single_layer_route
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -102,6 +104,11 @@ def test_bad_configuration_is_reported_with_the_key(tmp_path, capsys):
     bad.write_text(yaml.safe_dump({'controllers': {'controllers': ['dlm', 'teb']}}))
     with pytest.raises(ConfigError, match=r'controllers\.controllers.*teb'):
         load_eval_config(bad, ROOT)
+    node = tmp_path / 'controller.yaml'
+    node.write_text('/**:\n  ros__parameters:\n    turn_round_radps: 9.0\n')
+    bad.write_text(yaml.safe_dump({'controller': str(node)}))
+    with pytest.raises(ConfigError, match=r'controller\.yaml: "turn_round_radps" must be in'):
+        load_eval_config(bad, ROOT)   # read before any trial runs
     bad.write_text(yaml.safe_dump({'robustness': {'variants': ['upside_down']}}))
     with pytest.raises(ConfigError, match='upside_down'):
         load_eval_config(bad, ROOT)
@@ -160,7 +167,7 @@ def test_office_variants_are_wrong_in_the_ways_table3_says():
     assert sketch.grid.is_free(*start)   # ... but the start still lands in the sketch's corridor
 
 
-def tiny_checkpoint(path: Path, architecture: str) -> Path:
+def tiny_checkpoint(path: Path, architecture: str, **dataset) -> Path:
     """An untrained, very small controller: enough to drive the learned-row code path end to end."""
     import torch
 
@@ -171,7 +178,7 @@ def tiny_checkpoint(path: Path, architecture: str) -> Path:
     torch.manual_seed(0)
     config = model_config_only({'architecture': architecture, 'image_size': 32, 'stem_widths': [8],
                                 'block_widths': [8], 'head_hidden': 16, 'lpe_widths': [8, 8]})
-    save_checkpoint(path, checkpoint_dict(build_model(config).eval(), config))
+    save_checkpoint(path, checkpoint_dict(build_model(config).eval(), config, dataset={'frame_stride': 1, **dataset}))
     return path
 
 
@@ -184,7 +191,46 @@ def test_learned_rows_run_through_load_policy_and_record_the_checkpoint_hash(tmp
     assert run_suite(tmp_path, 'controllers', overrides=models) == 0
     results = load(tmp_path, 'controllers')
     assert results['checkpoints']['dlm']['sha256'] == file_sha256(dlm)
+    node = yaml.safe_load((ROOT / 'config' / 'controller.yaml').read_text())['/**']['ros__parameters']
+    ran_as = results['controller_node_params']
+    assert ran_as['path'] == str(ROOT / 'config' / 'controller.yaml')
+    assert {k: ran_as[k] for k in ('turn_round_radps', 'mirror_average')} == \
+        {k: node[k] for k in ('turn_round_radps', 'mirror_average')}
     rows = {r['controller']: r for r in results['rows']}
     for name in ('dlm', 'lpe'):
         assert rows[name]['available'] and rows[name]['trials'] == 1
         assert rows[name]['trials_detail'][0]['reached'] or rows[name]['trials_detail'][0]['interventions'] > 0
+
+
+def test_learned_rows_are_run_as_the_controller_node_runs_them_under_its_parameter_file(tmp_path):
+    from intentionnet_eval.suites.drivers import PolicyDriver
+
+    params = tmp_path / 'controller.yaml'
+    params.write_text('/**:\n  ros__parameters:\n    turn_round_radps: 0.9\n    mirror_average: true\n')
+    rng = np.random.default_rng(0)
+    images = tuple(rng.integers(0, 255, (32, 32, 3), dtype=np.uint8) for _ in range(3))
+    lpe_image = rng.integers(0, 255, (64, 64, 3), dtype=np.uint8)
+
+    def sees(word: str, turning_round: bool = False) -> Observation:
+        return Observation(0.0, 0.1, 'map', Pose2D(0.0, 0.0, 0.0), word, np.zeros((2, 2)), images, lpe_image,
+                           turning_round=turning_round)
+
+    for architecture in ('decision', 'intentionnet_lpe'):
+        driver = PolicyDriver(architecture, tiny_checkpoint(tmp_path / f'{architecture}.pt', architecture), params,
+                              {})
+        assert driver.policy.mirror_average
+        assert driver.act(sees('left', turning_round=True)) == (0.0, 0.9)   # on the spot, the word's side
+        assert driver.act(sees('right', turning_round=True)) == (0.0, -0.9)
+        assert driver.act(sees('left')) != (0.0, 0.9)                      # a junction ahead: the network
+    assert driver.act(sees('stop')) != (0.0, 0.0)   # an LPE image steers to the goal; the word only gives a side
+    dlm = PolicyDriver('dlm', tmp_path / 'decision.pt', params, {})
+    assert dlm.act(sees('stop')) == (0.0, 0.0) and dlm.core.overrides['stop'] == 1
+
+
+def test_a_checkpoint_the_controller_node_would_not_drive_has_no_learned_row(tmp_path):
+    from intentionnet_eval.suites.common import UnavailableError
+    from intentionnet_eval.suites.drivers import PolicyDriver
+
+    checkpoint = tiny_checkpoint(tmp_path / 'dlm.pt', 'decision', intention_rule={'turn_threshold_deg': 20.0})
+    with pytest.raises(UnavailableError, match=r'dlm\.pt: .*its DLM rule .*turn_threshold_deg: 20\.0 -> 35\.0'):
+        PolicyDriver('dlm', checkpoint, ROOT / 'config' / 'controller.yaml', {'turn_threshold_deg': 35.0})

@@ -322,13 +322,7 @@ class Episode:
         it (on `stop` it stands still), a baseline sees the route and the scan."""
         word = state.word
         if isinstance(controller, ControllerCore):
-            if _is_lpe(controller.policy):
-                controller.on_intention(lpe, self.sim.time)
-                controller.on_planner_word(word)
-            else:
-                controller.on_intention(word, self.sim.time)
-            controller.on_turn_round(state.turning_round)
-            command = controller.on_frame(images, self.sim.time)
+            command = controller.drive(images, word, lpe, state.turning_round, self.sim.time)
             return command.linear, command.angular
         scan = scan_of(self.sim) if 'scan' in controller.needs else None
         return controller.act(Observation(self.sim.time, dt, self.world.name, estimate, word, following, scan=scan))

@@ -13,7 +13,7 @@ import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
@@ -22,6 +22,9 @@ from intentionnet_eval.baselines.path import PathFollower
 from intentionnet_eval.intervention import InterventionMonitor, InterventionPolicy
 from intentionnet_eval.metrics import RunMetrics, summarise_run
 from intentionnet_eval.suites.drivers import Observation, scan_of
+
+if TYPE_CHECKING:
+    from intentionnet_planner.intentions.tracker import TrackerState
 
 TRANSFER_M = 1.5   # an intervention this close to the end of a leg that goes on elsewhere passes the Exit
 
@@ -234,8 +237,8 @@ def run_trial(sim, planner: PlannerSide, reference: Sequence[ReferenceLeg], star
             reached = True
             break
         layer, pose = localisation.estimate(sim)
-        word = tracker.update(layer, pose.x, pose.y, pose.yaw).word
-        obs = _observe(sim, planner, driver.needs, settings, layer, pose, word, tracker.leg.path, log, dt)
+        state = tracker.update(layer, pose.x, pose.y, pose.yaw)
+        obs = _observe(sim, planner, driver.needs, settings, layer, pose, state, tracker.leg.path, log, dt)
         linear, angular = driver.act(obs)
         for agent in agents:
             agent.before_step(sim)
@@ -288,7 +291,7 @@ def _drift(sim, localisation: Localisation) -> float:
 
 
 def _observe(sim, planner: PlannerSide, needs: frozenset[str], settings: TrialSettings, layer: str, pose: Pose2D,
-             word: str, leg_path: np.ndarray, log: _Samples, dt: float) -> Observation:
+             state: TrackerState, leg_path: np.ndarray, log: _Samples, dt: float) -> Observation:
     """Compute only what the driver uses (rendering and LPE images cost the most)."""
     images = sim.render() if 'images' in needs else None
     scan = scan_of(sim) if 'scan' in needs else None
@@ -299,7 +302,7 @@ def _observe(sim, planner: PlannerSide, needs: frozenset[str], settings: TrialSe
         past = np.asarray(log.believed_xy[-200:]).reshape(-1, 2)
         lpe = render_lpe(planner.grids.get(layer), pose, past, leg_path, size_px=settings.lpe_size_px,
                          width_m=settings.lpe_width_m)
-    return Observation(sim.time, dt, layer, pose, word, leg_path, images, lpe, scan)
+    return Observation(sim.time, dt, layer, pose, state.word, leg_path, images, lpe, scan, state.turning_round)
 
 
 def _intervene(sim, progress: PathFollower, leg: ReferenceLeg, ahead_m: float, localisation: Localisation,

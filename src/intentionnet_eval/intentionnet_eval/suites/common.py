@@ -46,6 +46,18 @@ class SuiteContext:
         path = Path(self.config['checkpoints'][name])
         return path if path.is_absolute() else self.root / path
 
+    def node_params(self) -> Path:
+        """The controller node's parameter file the learned controllers are run under (from the repository root)."""
+        path = Path(self.config['controller'])
+        return path if path.is_absolute() else self.root / path
+
+    def node_param_values(self) -> dict[str, Any]:
+        """The controller node's parameters from that file, for the results (they shape the learned rows)."""
+        from intentionnet_common.params import values_from_file
+        from intentionnet_controller.controller_params import PARAMS
+
+        return {'path': str(self.node_params()), **values_from_file(PARAMS, self.node_params())}
+
     def checkpoints(self) -> dict[str, dict[str, str | None]]:
         """Path and SHA-256 of each learned controller's checkpoint (None when missing), for the results."""
         from intentionnet_common.files import file_sha256
@@ -67,7 +79,7 @@ class SuiteContext:
                 raise UnavailableError(f'checkpoint {shown} not found: no {LABELS[name]} numbers')
             from intentionnet_eval.suites.drivers import PolicyDriver
 
-            driver = PolicyDriver(name, path)
+            driver = PolicyDriver(name, path, self.node_params(), self.planner_config().intention_rule())
         else:
             from intentionnet_eval.baselines.config import load_baseline_config
             from intentionnet_eval.suites.drivers import BaselineDriver
@@ -192,7 +204,8 @@ def save_results(ctx: SuiteContext, rows: list[dict[str, Any]], markdown: str,
 
     ctx.out_dir.parent.mkdir(parents=True, exist_ok=True)
     document = {'suite': ctx.name, 'seed': ctx.seed, 'trials': ctx.trials, 'quick': ctx.quick,
-                'git_commit': git_commit(ctx.root), 'checkpoints': ctx.checkpoints(), 'config': ctx.config,
+                'git_commit': git_commit(ctx.root), 'checkpoints': ctx.checkpoints(),
+                'controller_node_params': ctx.node_param_values(), 'config': ctx.config,
                 'rows': rows, **(extra or {})}
     staging = Path(tempfile.mkdtemp(dir=ctx.out_dir.parent, prefix=f'.{ctx.out_dir.name}.'))
     try:

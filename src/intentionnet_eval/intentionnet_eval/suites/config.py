@@ -14,6 +14,7 @@ CONTROLLERS = ('dlm', 'lpe', 'pid', 'dwa')
 DEFAULTS: dict[str, Any] = {
     'checkpoints': {'dlm': 'models/decision_sim.pt', 'lpe': 'models/lpe_sim.pt'},
     'baselines': 'config/baselines.yaml',
+    'controller': 'config/controller.yaml',   # the learned rows run as the controller node runs under this file
     'sim': {'dt_s': 0.1, 'image_width': 112, 'image_height': 112},
     'trial': {'goal_radius_m': 1.0, 'min_speed_mps': 0.2, 'time_slack_s': 60.0, 'stuck_time_s': 5.0,
               'stuck_radius_m': 0.3, 'resume_ahead_m': 1.0, 'lpe_size_px': 64, 'lpe_width_m': 20.0},
@@ -40,8 +41,18 @@ def load_eval_config(path: str | Path | None, root: Path) -> dict[str, Any]:
     if skip is not None:
         merged['robustness']['skip'] = _checked_skip(skip, str(path))
     _check(merged, str(path))
+    _check_node_params(Path(merged['controller']) if Path(merged['controller']).is_absolute()
+                       else root / merged['controller'])
     merged['source'] = str(path)
     return merged
+
+
+def _check_node_params(path: Path) -> None:
+    """The controller node's parameter file the learned rows run under is read before any trial, not after."""
+    from intentionnet_common.params import values_from_file
+    from intentionnet_controller.controller_params import PARAMS
+
+    values_from_file(PARAMS, path)
 
 
 def _checked_routes(routes: Any, source: str) -> list[dict[str, str]]:

@@ -9,6 +9,7 @@ import numpy as np
 
 from intentionnet_common.geometry import Pose2D
 from intentionnet_eval.baselines.config import BaselineConfig, make_baseline
+from intentionnet_eval.suites.common import UnavailableError
 
 
 @dataclass(frozen=True)
@@ -24,6 +25,7 @@ class Observation:
     images: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
     lpe: np.ndarray | None = None
     scan: tuple[np.ndarray, np.ndarray] | None = None
+    turning_round: bool = False      # the tracker's left / right means "turn round towards the route behind you"
 
 
 def scan_of(sim) -> tuple[np.ndarray, np.ndarray]:
@@ -65,19 +67,32 @@ class BaselineDriver:
 
 
 class PolicyDriver:
-    """A learned controller from a checkpoint (DLM words or LPE images), through load_policy."""
+    """A learned controller from a checkpoint (DLM words or LPE images), through load_policy, run as the controller
+    node runs it under its parameter file (mirror averaging, turning round on the spot, tight arcs, `stop`)."""
 
-    def __init__(self, name: str, checkpoint: Path):
+    def __init__(self, name: str, checkpoint: Path, node_params: Path, planner_rule: dict):
+        from intentionnet_common.params import values_from_file
         from intentionnet_controller import load_policy
+        from intentionnet_controller.controller_params import PARAMS
 
         self.name = name
-        self.policy = load_policy(checkpoint)
-        self.lpe = getattr(self.policy, 'intention_kind', 'dlm') == 'lpe'
+        self.params = values_from_file(PARAMS, node_params)
+        self.policy = load_policy(checkpoint, 'cpu', self.params['mirror_average'])
+        self.planner_rule = planner_rule
+        self.lpe = self.policy.intention_kind == 'lpe'
         self.needs = frozenset({'images', 'lpe'} if self.lpe else {'images'})
+        self.reset()
+        if self.core.rule_conflict:
+            raise UnavailableError(f'{checkpoint}: the controller node would not drive it, its DLM rule is not the '
+                                   f'planner\'s ({self.core.rule_conflict})')
 
     def reset(self) -> None:
-        """A new trial: clear the recurrent memories."""
+        """A new trial: a fresh core (no intention, no command yet) and clear recurrent memories."""
+        from intentionnet_controller.controller_core import core_for
+
         self.policy.reset()
+        self.core = core_for(self.policy, self.params)
+        self.core.on_rule(self.planner_rule)
 
     def intervened(self, pose: Pose2D) -> None:
         """The scene jumped: the memories no longer describe it."""
@@ -85,5 +100,6 @@ class PolicyDriver:
         self.policy.reset()
 
     def act(self, obs: Observation) -> tuple[float, float]:
-        """One policy step on the three cameras and the intention."""
-        return self.policy.step(obs.images, obs.lpe if self.lpe else obs.word)
+        """One step of the node's core on the three cameras, the planner's word and LPE image."""
+        command = self.core.drive(obs.images, obs.word, obs.lpe, obs.turning_round, obs.time_s)
+        return command.linear, command.angular

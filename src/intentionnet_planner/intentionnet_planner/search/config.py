@@ -147,20 +147,11 @@ NODE_PARAMETERS: dict[str, tuple[Any, str, float | None, float | None]] = {
 def load_params_files(paths: list, overrides: dict[str, Any] | None = None, where: str = '') -> PlannerConfig:
     """PlannerConfig the planner node would run with from ROS parameter files (`/**: ros__parameters:`, node-only
     keys ignored): ROS merges them in order, then the launch overrides; none gives the defaults."""
+    from intentionnet_common.config import load_ros_parameters
+
     values: dict[str, Any] = {}
     for path in paths:
-        values.update(_ros_parameters(str(path)))
+        values.update(load_ros_parameters(path))
     values.update(overrides or {})
     return PlannerConfig.from_mapping({k: v for k, v in values.items() if k not in NODE_PARAMETERS},
                                       where or ', '.join(map(str, paths)) or 'planner parameters')
-
-
-def _ros_parameters(path: str) -> dict[str, Any]:
-    """The `ros__parameters` of a parameter file's one node entry."""
-    from intentionnet_common.config import ConfigError, load_yaml
-
-    data = load_yaml(path)
-    try:
-        return dict(next(iter(data.values()))['ros__parameters'])
-    except (StopIteration, KeyError, TypeError, AttributeError):
-        raise ConfigError(f'{path}: expected "/**: ros__parameters: {{...}}"') from None

@@ -234,3 +234,33 @@ def test_a_checkpoint_the_controller_node_would_not_drive_has_no_learned_row(tmp
     checkpoint = tiny_checkpoint(tmp_path / 'dlm.pt', 'decision', intention_rule={'turn_threshold_deg': 20.0})
     with pytest.raises(UnavailableError, match=r'dlm\.pt: .*its DLM rule .*turn_threshold_deg: 20\.0 -> 35\.0'):
         PolicyDriver('dlm', checkpoint, ROOT / 'config' / 'controller.yaml', {'turn_threshold_deg': 35.0})
+
+
+def densified(corners: np.ndarray, step_m: float = 0.1) -> np.ndarray:
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(corners, axis=0), axis=1))])
+    at = np.linspace(0.0, s[-1], int(s[-1] / step_m) + 1)
+    return np.stack([np.interp(at, s, corners[:, 0]), np.interp(at, s, corners[:, 1])], axis=1)
+
+
+@pytest.mark.parametrize('turn_back_m', [0.0, 3.0])
+def test_a_robot_turning_back_short_of_a_dead_end_is_judged_along_the_way_out(tmp_path, turn_back_m):
+    # The route runs into a dead end and back; the robot is told to turn back turn_back_m before its end, as a
+    # controller may. The judge follows it out as the planner's tracker does, and the goal is reached untouched.
+    from intentionnet_eval.suites.closed_loop import PlannerSide, ReferenceLeg, TruthLocalisation, run_trial
+    from intentionnet_eval.suites.common import make_context
+
+    ctx = make_context('controllers', load_eval_config(None, ROOT), ROOT, 0, True, None, tmp_path)
+    grid = maps.Canvas(26.0, 10.0).room(1.0, 1.5, 25.0, 4.5).room(6.5, 4.0, 9.5, 9.0).grid('dead_end')
+    corners = np.array([[3.0, 3.0], [22.0, 3.0], [8.0, 3.0], [8.0, 7.5]])   # into the dead end, out, up the side
+    told = corners.copy()
+    told[1, 0] -= turn_back_m
+    reference = densified(corners)   # as dense as a planned path
+    planner = PlannerSide(single_layer_route('dead_end', told, ctx.planner_config()), {'dead_end': grid},
+                          ctx.planner_config())
+    sim = ctx.sim(grid, None, 0)
+    try:
+        result = run_trial(sim, planner, [ReferenceLeg('dead_end', reference)], Pose2D(3.0, 3.0, 0.0),
+                           ctx.driver('pid'), TruthLocalisation(), ctx.trial_settings(), noise_seed=[0, 0])
+    finally:
+        sim.close()
+    assert result.reached and result.metrics.interventions == 0, result.metrics

@@ -210,8 +210,11 @@ def run_trial(sim, planner: PlannerSide, reference: Sequence[ReferenceLeg], star
     policy = InterventionPolicy(settings.stuck_time_s, settings.stuck_radius_m, settings.resume_ahead_m)
     monitors = [InterventionMonitor(leg.polyline, policy) for leg in reference]
     # Monotone progress on each reference leg: a tour that passes its goal early goes on, and interventions
-    # put the robot back ahead of where it got to, never at an earlier pass of the same place.
-    progress = [PathFollower(leg.polyline) for leg in reference]
+    # put the robot back ahead of where it got to, never at an earlier pass of the same place. It is searched as far
+    # ahead as the planner's tracker searches its own: with a shorter window, a robot that turns back a little before
+    # the end of a dead end (task d's rooms) leaves the judge behind on the way in while the tracker follows it out
+    # and at the goal says `stop`.
+    progress = [PathFollower(leg.polyline, planner.config.progress_window_m) for leg in reference]
     length = sum(float(np.linalg.norm(np.diff(leg.polyline, axis=0), axis=1).sum()) for leg in reference)
     limit_s = length / settings.min_speed_mps + settings.time_slack_s
     goal_layer = reference[-1].layer

@@ -132,3 +132,22 @@ def test_the_rule_a_stack_runs_merges_its_parameter_files_as_ros_does(tmp_path):
     site.write_text('planner: [1, 2]\n')
     with pytest.raises(ConfigError, match=r'site_planner\.yaml: expected'):
         load_params_files([str(base), str(site)])
+
+
+def test_a_robot_carried_back_into_a_dead_end_it_skipped_is_told_the_way_from_there_not_stop():
+    # In along y = 1 to x = 15, back out along the same line to x = 2: the two passes lie on each other.
+    config = PlannerConfig()
+    route = assemble_route([RouteSegment('corridors', 'intra', np.array([[1.0, 1.0], [15.0, 1.0], [2.0, 1.0]]))],
+                           config)
+    tracker = IntentionTracker(route, config)
+    for x in np.arange(1.0, 3.0, 0.2):
+        tracker.update('corridors', x, 1.0, 0.0)
+    tracker.s_leg = route.length_m   # believed finished, as after skipping the dead end (the window was jumped)
+    assert tracker.update('corridors', 2.0, 1.0, np.pi).word == 'stop'
+    tracker.relocate(6.0, 1.0, 0.0)  # put back on the way in, facing in
+    state = tracker.update('corridors', 6.0, 1.0, 0.0)
+    assert state.progress_m == pytest.approx(5.0, abs=0.2) and state.word != 'stop'
+    tracker.relocate(6.0, 1.0, np.pi)  # the same spot facing out: the way back
+    state = tracker.update('corridors', 6.0, 1.0, np.pi)
+    assert state.progress_m == pytest.approx(14.0 + 9.0, abs=0.2) and state.word == 'forward'
+    assert not state.turning_round and not state.off_route

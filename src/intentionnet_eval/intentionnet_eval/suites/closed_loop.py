@@ -24,7 +24,7 @@ from intentionnet_eval.metrics import RunMetrics, summarise_run
 from intentionnet_eval.suites.drivers import Observation, scan_of
 
 if TYPE_CHECKING:
-    from intentionnet_planner.intentions.tracker import TrackerState
+    from intentionnet_planner.intentions.tracker import IntentionTracker, TrackerState
 
 TRANSFER_M = 1.5   # an intervention this close to the end of a leg that goes on elsewhere passes the Exit
 
@@ -266,11 +266,11 @@ def run_trial(sim, planner: PlannerSide, reference: Sequence[ReferenceLeg], star
                 if leg_index + 1 < len(reference) and \
                         progress[leg_index].length_m - progress[leg_index].progress_m < TRANSFER_M:
                     leg_index += 1   # stuck at an Exit: the operator takes it through to the next layer
-                    _intervene(sim, progress[leg_index], reference[leg_index], 0.5, localisation, driver, log,
-                               transfer=True)
+                    _intervene(sim, progress[leg_index], reference[leg_index], 0.5, localisation, driver, tracker,
+                               log, transfer=True)
                 else:
                     _intervene(sim, progress[leg_index], reference[leg_index], settings.resume_ahead_m,
-                               localisation, driver, log)
+                               localisation, driver, tracker, log)
             except NoFreePoseError as exc:
                 log.aborted = str(exc)
                 break
@@ -309,9 +309,10 @@ def _observe(sim, planner: PlannerSide, needs: frozenset[str], settings: TrialSe
 
 
 def _intervene(sim, progress: PathFollower, leg: ReferenceLeg, ahead_m: float, localisation: Localisation,
-               driver, log: _Samples, transfer: bool = False) -> None:
+               driver, tracker: IntentionTracker, log: _Samples, transfer: bool = False) -> None:
     """Put the robot back on the reference path a little ahead of its progress, where it fits, facing along it
-    (`transfer`: onto the next leg's layer, through the Exit it was stuck at)."""
+    (`transfer`: onto the next leg's layer, through the Exit it was stuck at), and the planner's tracker with it:
+    carried back into a dead end it skipped, the robot is told the way from there, not `stop`."""
     s = min(progress.progress_m + ahead_m, progress.length_m)
     x, y = progress.point_at(s)
     pose = free_pose_along(sim, leg, s, Pose2D(float(x), float(y), progress.heading_at(s)))
@@ -322,7 +323,10 @@ def _intervene(sim, progress: PathFollower, leg: ReferenceLeg, ahead_m: float, l
     else:
         localisation.after_teleport(sim, odometry_before)
     log.interventions.append((pose.x, pose.y))
-    driver.intervened(localisation.estimate(sim)[1])
+    layer, believed = localisation.estimate(sim)
+    if layer == tracker.leg.layer:
+        tracker.relocate(believed.x, believed.y, believed.yaw)
+    driver.intervened(believed)
     progress.progress_m = s
     progress.update(pose.x, pose.y)
 

@@ -6,6 +6,8 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from intentionnet_planner.intentions.dlm import FORWARD, LEFT, RIGHT, STOP, Intention
 from intentionnet_planner.intentions.polyline import heading_at, point_at, project
 from intentionnet_planner.search.config import UTM, PlannerConfig
@@ -75,6 +77,21 @@ class IntentionTracker:
             self.off_route_count += 1  # a layer the route does not go through now
         self._turn_round_word = self._turn_round(layer, x, y, yaw)
         return self._state(crossed)
+
+    def relocate(self, x: float, y: float, yaw: float, step_m: float = 0.1) -> None:
+        """The robot was carried to (x, y) facing yaw (an operator stepped in): progress goes to where the current
+        leg passes nearest while running that way, behind the old progress as well as ahead, so a route that runs
+        into a dead end and out again is taken up on the pass the robot was put on."""
+        leg = self.leg
+        s_at = np.append(np.arange(0.0, leg.length_m, step_m), leg.length_m)
+        points = np.stack([np.interp(s_at, leg.control_s, leg.control[:, i]) for i in (0, 1)], axis=1)
+        distance = np.hypot(points[:, 0] - x, points[:, 1] - y)
+        segment = np.clip(np.searchsorted(leg.control_s, s_at, side='right') - 1, 0, len(leg.control) - 2)
+        direction = leg.control[segment + 1] - leg.control[segment]
+        along = direction @ np.array([math.cos(yaw), math.sin(yaw)]) > 0.0
+        self.s_leg = float(s_at[np.argmin(np.where(along, distance, np.inf)) if along.any() else np.argmin(distance)])
+        self.off_route_count = 0
+        self._turn_round_word = None
 
     def exit_heading(self) -> float:
         """Direction of travel where the current leg begins (the heading out of the Exit just crossed)."""

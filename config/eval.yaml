@@ -10,7 +10,7 @@ sim:
   image_width: 64               # what the shipped checkpoints were trained on (rendered, not resized)
   image_height: 64
 trial:
-  goal_radius_m: 1.0
+  goal_radius_m: 2.0            # as the demo and evaluate-policy: the planner says stop up to ~1.5 m short
   min_speed_mps: 0.2            # time limit = route length / min speed + slack
   time_slack_s: 60.0
   stuck_time_s: 5.0             # the paper: stuck for 5 s is an intervention

@@ -264,3 +264,45 @@ def test_a_robot_turning_back_short_of_a_dead_end_is_judged_along_the_way_out(tm
     finally:
         sim.close()
     assert result.reached and result.metrics.interventions == 0, result.metrics
+
+
+def test_a_controller_standing_still_on_stop_where_the_planner_says_it_has_reached_the_goal(tmp_path):
+    # The planner says stop within its goal radius of the end of its own route, which is simplified, trimmed and
+    # planned on its map, so it can end short of the reference (Table 3's office: 1.4 m). A learned controller then
+    # stands still, as the node makes it, and the operator calls that the goal, as in the demo.
+    from dataclasses import replace
+
+    from intentionnet_eval.suites.closed_loop import PlannerSide, ReferenceLeg, TruthLocalisation, run_trial
+    from intentionnet_eval.suites.common import make_context
+
+    class StandsOnStop:
+        def __init__(self, driver):
+            self.driver, self.needs = driver, driver.needs
+
+        def reset(self):
+            self.driver.reset()
+
+        def intervened(self, pose):
+            self.driver.intervened(pose)
+
+        def act(self, obs):
+            return (0.0, 0.0) if obs.word == 'stop' else self.driver.act(obs)
+
+    ctx = make_context('controllers', load_eval_config(None, ROOT), ROOT, 0, True, None, tmp_path)
+    grid = maps.Canvas(16.0, 6.0).room(1.0, 1.5, 15.0, 4.5).grid('corridor')
+    reference = densified(np.array([[2.0, 3.0], [14.0, 3.0]]))
+    planner = PlannerSide(single_layer_route('corridor', np.array([[2.0, 3.0], [13.4, 3.0]]), ctx.planner_config()),
+                          {'corridor': grid}, ctx.planner_config())
+    driver = StandsOnStop(ctx.driver('pid'))
+    sim = ctx.sim(grid, None, 0)
+    try:
+        def trial(settings):
+            return run_trial(sim, planner, [ReferenceLeg('corridor', reference)], Pose2D(2.0, 3.0, 0.0), driver,
+                             TruthLocalisation(), settings, noise_seed=[0, 0])
+
+        result = trial(ctx.trial_settings())
+        too_strict = trial(replace(ctx.trial_settings(), goal_radius_m=1.0))
+    finally:
+        sim.close()
+    assert result.reached and result.metrics.interventions == 0, result.metrics
+    assert too_strict.metrics.interventions > 0   # the judge of before: standing on stop 1.4 m short was stuck

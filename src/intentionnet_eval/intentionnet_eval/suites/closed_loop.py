@@ -33,7 +33,7 @@ TRANSFER_M = 1.5   # an intervention this close to the end of a leg that goes on
 class TrialSettings:
     """Limits and the intervention rule of a trial (config/eval.yaml `trial`)."""
 
-    goal_radius_m: float = 1.0
+    goal_radius_m: float = InterventionPolicy().goal_tolerance_m   # where the demo's operator calls it reached
     min_speed_mps: float = 0.2        # time limit = reference length / min_speed + slack
     time_slack_s: float = 60.0
     stuck_time_s: float = 5.0

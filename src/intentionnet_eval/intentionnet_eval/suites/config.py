@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from intentionnet_common.config import ConfigError, load_yaml, merge_config
+from intentionnet_eval.intervention import InterventionPolicy
 
 SUITES = ('controllers', 'scenarios', 'robustness', 'long-range')
 CONTROLLERS = ('dlm', 'lpe', 'pid', 'dwa')
@@ -16,8 +17,11 @@ DEFAULTS: dict[str, Any] = {
     'baselines': 'config/baselines.yaml',
     'controller': 'config/controller.yaml',   # the learned rows run as the controller node runs under this file
     'sim': {'dt_s': 0.1, 'image_width': 112, 'image_height': 112},
-    'trial': {'goal_radius_m': 1.0, 'min_speed_mps': 0.2, 'time_slack_s': 60.0, 'stuck_time_s': 5.0,
-              'stuck_radius_m': 0.3, 'resume_ahead_m': 1.0, 'lpe_size_px': 64, 'lpe_width_m': 20.0},
+    # The goal is reached as the demo's operator and evaluate-policy call it: the planner says stop up to about this
+    # far short of the end (its goal radius along its simplified route), and a controller then stands still.
+    'trial': {'goal_radius_m': InterventionPolicy().goal_tolerance_m, 'min_speed_mps': 0.2, 'time_slack_s': 60.0,
+              'stuck_time_s': 5.0, 'stuck_radius_m': 0.3, 'resume_ahead_m': 1.0, 'lpe_size_px': 64,
+              'lpe_width_m': 20.0},
     'controllers': {'tasks': ['a', 'b', 'c', 'd', 'e'], 'controllers': list(CONTROLLERS), 'trials': 1},
     'scenarios': {'corridor_length_m': 70.0, 'controllers': ['dlm', 'dwa', 'pid'], 'trials': 10,
                   'pedestrian_attempts': 15, 'bins': 5},

@@ -43,12 +43,15 @@ class SuiteContext:
 
     def checkpoint(self, name: str) -> Path:
         """The checkpoint file of a learned controller (relative paths from the repository root)."""
-        path = Path(self.config['checkpoints'][name])
-        return path if path.is_absolute() else self.root / path
+        return self._from_root(self.config['checkpoints'][name])
 
     def node_params(self) -> Path:
         """The controller node's parameter file the learned controllers are run under (from the repository root)."""
-        path = Path(self.config['controller'])
+        return self._from_root(self.config['controller'])
+
+    def _from_root(self, value: str) -> Path:
+        """A configured path: relative ones are from the repository root."""
+        path = Path(value)
         return path if path.is_absolute() else self.root / path
 
     def node_param_values(self) -> dict[str, Any]:
@@ -84,9 +87,7 @@ class SuiteContext:
             from intentionnet_eval.baselines.config import load_baseline_config
             from intentionnet_eval.suites.drivers import BaselineDriver
 
-            baselines = Path(self.config['baselines'])
-            driver = BaselineDriver(name, load_baseline_config(baselines if baselines.is_absolute()
-                                                               else self.root / baselines))
+            driver = BaselineDriver(name, load_baseline_config(self._from_root(self.config['baselines'])))
         self._drivers[name] = driver
         return driver
 

@@ -18,6 +18,7 @@ import numpy as np
 
 from intentionnet_common.geometry import Pose2D
 from intentionnet_eval.metrics import aggregate
+from intentionnet_eval.suites.config import from_root, node_params
 
 LEARNED = ('dlm', 'lpe')
 LABELS = {'dlm': 'DLM (DECISION)', 'lpe': 'LPE', 'pid': 'PID', 'dwa': 'DWA'}
@@ -43,23 +44,15 @@ class SuiteContext:
 
     def checkpoint(self, name: str) -> Path:
         """The checkpoint file of a learned controller (relative paths from the repository root)."""
-        return self._from_root(self.config['checkpoints'][name])
+        return from_root(self.root, self.config['checkpoints'][name])
 
-    def node_params(self) -> Path:
+    def node_params_file(self) -> Path:
         """The controller node's parameter file the learned controllers are run under (from the repository root)."""
-        return self._from_root(self.config['controller'])
-
-    def _from_root(self, value: str) -> Path:
-        """A configured path: relative ones are from the repository root."""
-        path = Path(value)
-        return path if path.is_absolute() else self.root / path
+        return from_root(self.root, self.config['controller'])
 
     def node_param_values(self) -> dict[str, Any]:
         """The controller node's parameters from that file, for the results (they shape the learned rows)."""
-        from intentionnet_common.params import values_from_file
-        from intentionnet_controller.controller_params import PARAMS
-
-        return {'path': str(self.node_params()), **values_from_file(PARAMS, self.node_params())}
+        return {'path': str(self.node_params_file()), **node_params(self.node_params_file())}
 
     def checkpoints(self) -> dict[str, dict[str, str | None]]:
         """Path and SHA-256 of each learned controller's checkpoint (None when missing), for the results."""
@@ -82,12 +75,12 @@ class SuiteContext:
                 raise UnavailableError(f'checkpoint {shown} not found: no {LABELS[name]} numbers')
             from intentionnet_eval.suites.drivers import PolicyDriver
 
-            driver = PolicyDriver(name, path, self.node_params(), self.planner_config().intention_rule())
+            driver = PolicyDriver(name, path, self.node_params_file(), self.planner_config().intention_rule())
         else:
             from intentionnet_eval.baselines.config import load_baseline_config
             from intentionnet_eval.suites.drivers import BaselineDriver
 
-            driver = BaselineDriver(name, load_baseline_config(self._from_root(self.config['baselines'])))
+            driver = BaselineDriver(name, load_baseline_config(from_root(self.root, self.config['baselines'])))
         self._drivers[name] = driver
         return driver
 

@@ -45,18 +45,23 @@ def load_eval_config(path: str | Path | None, root: Path) -> dict[str, Any]:
     if skip is not None:
         merged['robustness']['skip'] = _checked_skip(skip, str(path))
     _check(merged, str(path))
-    _check_node_params(Path(merged['controller']) if Path(merged['controller']).is_absolute()
-                       else root / merged['controller'])
+    node_params(from_root(root, merged['controller']))   # read before any trial runs, not after
     merged['source'] = str(path)
     return merged
 
 
-def _check_node_params(path: Path) -> None:
-    """The controller node's parameter file the learned rows run under is read before any trial, not after."""
+def from_root(root: Path, value: str) -> Path:
+    """A configured path: relative ones are from the repository root."""
+    path = Path(value)
+    return path if path.is_absolute() else root / path
+
+
+def node_params(path: Path) -> dict[str, Any]:
+    """The controller node's parameters from its parameter file, which the learned rows run under."""
     from intentionnet_common.params import values_from_file
     from intentionnet_controller.controller_params import PARAMS
 
-    values_from_file(PARAMS, path)
+    return values_from_file(PARAMS, path)
 
 
 def _checked_routes(routes: Any, source: str) -> list[dict[str, str]]:

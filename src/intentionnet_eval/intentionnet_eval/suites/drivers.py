@@ -71,12 +71,11 @@ class PolicyDriver:
     node runs it under its parameter file (mirror averaging, turning round on the spot, tight arcs, `stop`)."""
 
     def __init__(self, name: str, checkpoint: Path, node_params: Path, planner_rule: dict):
-        from intentionnet_common.params import values_from_file
         from intentionnet_controller import load_policy
-        from intentionnet_controller.controller_params import PARAMS
+        from intentionnet_eval.suites.config import node_params as read_node_params
 
         self.name = name
-        self.params = values_from_file(PARAMS, node_params)
+        self.params = read_node_params(node_params)
         self.policy = load_policy(checkpoint, 'cpu', self.params['mirror_average'])
         self.planner_rule = planner_rule
         self.lpe = self.policy.intention_kind == 'lpe'
